@@ -1,0 +1,2 @@
+//! Project automation (placeholder until the tasks land).
+fn main() {}
