@@ -78,7 +78,9 @@ pub enum AlignmentError {
         end: f64,
     },
     /// The segment starts before the previous one ended.
-    #[error("segment {index} ({phoneme}) starts at {start}, before the previous segment ends at {previous_end} (overlapping or unsorted)")]
+    #[error(
+        "segment {index} ({phoneme}) starts at {start}, before the previous segment ends at {previous_end} (overlapping or unsorted)"
+    )]
     Overlap {
         /// Segment index.
         index: usize,
@@ -90,7 +92,9 @@ pub enum AlignmentError {
         previous_end: f64,
     },
     /// There is a gap between this segment and the previous one.
-    #[error("segment {index} ({phoneme}) starts at {start}, leaving a gap after the previous segment ends at {previous_end}")]
+    #[error(
+        "segment {index} ({phoneme}) starts at {start}, leaving a gap after the previous segment ends at {previous_end}"
+    )]
     Gap {
         /// Segment index.
         index: usize,

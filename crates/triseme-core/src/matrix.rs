@@ -32,7 +32,11 @@ impl Matrix {
     /// Wraps row-major `data`; its length must be `rows * cols`.
     pub fn new(rows: usize, cols: usize, data: Vec<f64>) -> Result<Matrix, ShapeError> {
         if rows.checked_mul(cols) != Some(data.len()) {
-            return Err(ShapeError { shape: vec![rows, cols], expected: rows.saturating_mul(cols), actual: data.len() });
+            return Err(ShapeError {
+                shape: vec![rows, cols],
+                expected: rows.saturating_mul(cols),
+                actual: data.len(),
+            });
         }
         Ok(Matrix { rows, cols, data })
     }

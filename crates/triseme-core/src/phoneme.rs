@@ -8,7 +8,9 @@ use serde::{Deserialize, Serialize};
 
 /// A label that is not a phoneme this crate knows.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("unknown phoneme label {label:?} (expected an ARPAbet symbol such as AH, AH0 or a silence label such as sil)")]
+#[error(
+    "unknown phoneme label {label:?} (expected an ARPAbet symbol such as AH, AH0 or a silence label such as sil)"
+)]
 #[non_exhaustive]
 pub struct PhonemeError {
     /// The label exactly as it was given.
@@ -177,12 +179,13 @@ phonemes! {
 /// Labels that aligners and corpora write for silence or non-speech, compared after
 /// trimming and lower-casing. The empty label is silence too.
 pub const SILENCE_LABELS: &[&str] = &[
-    "sil", "sp", "spn", "<sil>", "<s>", "</s>", "h#", "pau", "epi", "+nsn+", "+spn+", "+breath+",
-    "+cough+", "+noise+",
+    "sil", "sp", "spn", "<sil>", "<s>", "</s>", "h#", "pau", "epi", "+nsn+", "+spn+", "+breath+", "+cough+",
+    "+noise+",
 ];
 
 /// TIMIT spellings that are not ARPAbet symbols but name one (compared lower-case).
-const ALIASES: &[(&str, Phoneme)] = &[("ax-h", Phoneme::AX), ("axh", Phoneme::AX), ("eng", Phoneme::NG), ("hv", Phoneme::HH)];
+const ALIASES: &[(&str, Phoneme)] =
+    &[("ax-h", Phoneme::AX), ("axh", Phoneme::AX), ("eng", Phoneme::NG), ("hv", Phoneme::HH)];
 
 impl Phoneme {
     /// Parses a phone label as aligners write it.

@@ -1,0 +1,6 @@
+//! Integration tests of triseme-core.
+
+mod alignment;
+mod phoneme;
+mod quartet;
+mod traits;
