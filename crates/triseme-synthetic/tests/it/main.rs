@@ -1,0 +1,3 @@
+//! Integration tests of triseme-synthetic.
+
+mod star;
