@@ -146,6 +146,13 @@ pub struct JoinPoint<'a> {
 pub trait ConcatenationCost {
     /// Cost of going from the centre of `from` to the centre of `to`.
     fn cost(&self, from: JoinPoint<'_>, to: JoinPoint<'_>) -> f64;
+
+    /// The width `max − min` of the values [`ConcatenationCost::cost`] can take, if bounded
+    /// (2 for `−cos α`). A selector may use it to prune candidates exactly: a partial path
+    /// more than this much worse than the best one into the same slot can never be optimal.
+    fn range(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// A synthesised animation.
