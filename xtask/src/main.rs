@@ -1,2 +1,73 @@
-//! Project automation (placeholder until the tasks land).
-fn main() {}
+//! `cargo xtask`: the dispatcher over the subcommands in the `xtask` library.
+
+use std::process::ExitCode;
+
+use anyhow::Result;
+use xtask::args::Args;
+use xtask::{datasets, table2};
+
+/// A subcommand: name, one-line summary, usage, entry point.
+struct Command {
+    name: &'static str,
+    summary: &'static str,
+    usage: &'static str,
+    run: fn(Args) -> Result<ExitCode>,
+}
+
+const COMMANDS: &[Command] = &[
+    Command {
+        name: "reproduce-table2",
+        summary: "build the paper's Table 2 and keep fixtures/golden/table2.txt",
+        usage: table2::USAGE,
+        run: table2::run,
+    },
+    Command {
+        name: "build-dataset",
+        summary: "rebuild the datasets under fixtures/ and write fixtures/MANIFEST.sha256",
+        usage: datasets::USAGE,
+        run: datasets::run,
+    },
+];
+
+fn help() -> String {
+    let mut out = String::from("cargo xtask <SUBCOMMAND> [OPTIONS]\n\nSubcommands:\n");
+    let width = COMMANDS.iter().map(|c| c.name.len()).max().unwrap_or(0).max(4);
+    for c in COMMANDS {
+        out.push_str(&format!("  {:width$}  {}\n", c.name, c.summary));
+    }
+    out.push_str(&format!("  {:width$}  {}\n", "help", "this list, or `help SUBCOMMAND` for its options"));
+    out
+}
+
+fn main() -> ExitCode {
+    let mut args = std::env::args().skip(1);
+    let name = args.next();
+    let rest: Vec<String> = args.collect();
+    let result = match name.as_deref() {
+        None | Some("help" | "--help" | "-h") => match rest.first() {
+            None => {
+                print!("{}", help());
+                Ok(ExitCode::SUCCESS)
+            }
+            Some(sub) => match COMMANDS.iter().find(|c| c.name == sub) {
+                Some(c) => {
+                    println!("{}", c.usage);
+                    Ok(ExitCode::SUCCESS)
+                }
+                None => Err(anyhow::anyhow!("unknown subcommand {sub:?}\n\n{}", help())),
+            },
+        },
+        Some(sub) => match COMMANDS.iter().find(|c| c.name == sub) {
+            Some(c) if rest.iter().any(|a| a == "--help" || a == "-h") => {
+                println!("{}", c.usage);
+                Ok(ExitCode::SUCCESS)
+            }
+            Some(c) => (c.run)(Args::new(rest)),
+            None => Err(anyhow::anyhow!("unknown subcommand {sub:?}\n\n{}", help())),
+        },
+    };
+    result.unwrap_or_else(|e| {
+        eprintln!("error: {e:#}");
+        ExitCode::FAILURE
+    })
+}

@@ -1,0 +1,445 @@
+//! `cargo xtask build-dataset`: rebuilds every dataset under `fixtures/` from its recipe and
+//! writes `fixtures/MANIFEST.sha256`; `--check` verifies instead of writing.
+//!
+//! A [`Recipe`] owns some paths under `fixtures/`, says whether its source is available, and
+//! writes its files into a directory that stands for `fixtures/`. Later issues add recipes
+//! (synthetic corpora from seeds, reference embeddings from external tools) to [`registry`];
+//! a recipe whose source is unavailable is skipped with a note, in both modes, and its
+//! committed files are then covered by the manifest hashes only.
+
+use std::collections::BTreeMap;
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{Context as _, Result, bail, ensure};
+
+use crate::args::Args;
+use crate::fsutil::{TempDir, list_files, write_atomic};
+use crate::{manifest, table2, workspace_root};
+
+/// Usage text.
+pub const USAGE: &str = "\
+cargo xtask build-dataset [--check] [--only NAME]
+
+Rebuilds every dataset under fixtures/ from its recipe and writes fixtures/MANIFEST.sha256.
+A recipe whose source is unavailable is skipped with a note.
+
+  --check       write nothing; verify the manifest (every listed file has its hash, no file
+                is unlisted) and that each available recipe rebuilds identical bytes
+  --only NAME   rebuild (or with --check, re-verify) only recipe NAME; the manifest still
+                covers every file
+
+Recipes: readme, paper, golden, grid-s1.
+The GRID source is $TRISEME_GRID_DIR, else <workspace>/../shared/data/grid-s1.";
+
+/// Where the recipes run.
+#[derive(Debug, Clone)]
+pub struct Context {
+    /// The workspace root (labels in generated headers are relative to it).
+    pub root: PathBuf,
+    /// The fixtures directory, normally `<root>/fixtures`.
+    pub fixtures: PathBuf,
+    /// The GRID speaker-s1 source folder.
+    pub grid_dir: PathBuf,
+}
+
+impl Context {
+    /// The real workspace: `$TRISEME_GRID_DIR`, else `<root>/../shared/data/grid-s1`.
+    pub fn from_env() -> Context {
+        let root = workspace_root();
+        let grid_dir = std::env::var_os("TRISEME_GRID_DIR").map(PathBuf::from).unwrap_or_else(|| {
+            let default = root.join("../shared/data/grid-s1");
+            default.canonicalize().unwrap_or(default)
+        });
+        Context { fixtures: root.join("fixtures"), root, grid_dir }
+    }
+}
+
+/// Whether a recipe can run here.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Source {
+    /// It can; the text says from what.
+    Available(String),
+    /// It cannot; the text says why.
+    Unavailable(String),
+}
+
+/// How one dataset under `fixtures/` is made.
+pub trait Recipe {
+    /// Name for `--only` and messages.
+    fn name(&self) -> &'static str;
+    /// One line on what it makes.
+    fn summary(&self) -> &'static str;
+    /// Whether the file at `rel` (relative to `fixtures/`) belongs to this recipe.
+    fn owns(&self, rel: &str) -> bool;
+    /// Whether an owned file is written by hand (kept as is, never reported stale).
+    fn is_hand_written(&self, _rel: &str) -> bool {
+        false
+    }
+    /// Whether the source is available.
+    fn source(&self, ctx: &Context) -> Source;
+    /// Writes the generated files into `out` (standing for `fixtures/`); returns their paths
+    /// relative to `out`, each one [`Recipe::owns`].
+    fn build(&self, ctx: &Context, out: &Path) -> Result<Vec<String>>;
+}
+
+/// Every recipe, in build order.
+pub fn registry() -> Vec<Box<dyn Recipe>> {
+    vec![
+        Box::new(HandWritten {
+            name: "readme",
+            summary: "fixtures/README.md (hand-written)",
+            paths: &["README.md"],
+        }),
+        Box::new(HandWritten {
+            name: "paper",
+            summary: "fixtures/paper: the paper's Table 1 and Table 2 taxonomies (hand-written)",
+            paths: &["paper/"],
+        }),
+        Box::new(GoldenTable2),
+        Box::new(GridSubset),
+    ]
+}
+
+/// Files written by hand: owned (so not "unowned"), never rebuilt.
+struct HandWritten {
+    name: &'static str,
+    summary: &'static str,
+    /// Exact paths, or prefixes ending in `/`.
+    paths: &'static [&'static str],
+}
+
+fn matches(paths: &[&str], rel: &str) -> bool {
+    paths.iter().any(|p| if p.ends_with('/') { rel.starts_with(p) } else { rel == *p })
+}
+
+impl Recipe for HandWritten {
+    fn name(&self) -> &'static str {
+        self.name
+    }
+    fn summary(&self) -> &'static str {
+        self.summary
+    }
+    fn owns(&self, rel: &str) -> bool {
+        matches(self.paths, rel)
+    }
+    fn is_hand_written(&self, _rel: &str) -> bool {
+        true
+    }
+    fn source(&self, _ctx: &Context) -> Source {
+        Source::Available("hand-written".to_owned())
+    }
+    fn build(&self, _ctx: &Context, _out: &Path) -> Result<Vec<String>> {
+        Ok(Vec::new())
+    }
+}
+
+/// `fixtures/golden/table2.txt`, generated as `cargo xtask reproduce-table2` does.
+struct GoldenTable2;
+
+impl Recipe for GoldenTable2 {
+    fn name(&self) -> &'static str {
+        "golden"
+    }
+    fn summary(&self) -> &'static str {
+        "fixtures/golden/table2.txt, as `cargo xtask reproduce-table2` writes it"
+    }
+    fn owns(&self, rel: &str) -> bool {
+        rel.starts_with("golden/")
+    }
+    fn source(&self, ctx: &Context) -> Source {
+        Source::Available(format!("{}/paper", ctx.fixtures.display()))
+    }
+    fn build(&self, ctx: &Context, out: &Path) -> Result<Vec<String>> {
+        let rel = "golden/table2.txt";
+        let text = table2::golden_text(
+            &ctx.fixtures.join("paper/table1.tsv"),
+            &ctx.fixtures.join("paper/taxonomies.tsv"),
+            &ctx.root,
+        )?;
+        write_atomic(&out.join(rel), text.as_bytes())?;
+        Ok(vec![rel.to_owned()])
+    }
+}
+
+/// The GRID utterances bundled in `fixtures/grid-s1`: the first 40 rows of the source
+/// manifest (the utterances with audio), then `brwg8p` (12 leading NaN frames) and `sbbbzp`
+/// (74 frames instead of 75).
+pub const GRID_IDS: [&str; 42] = [
+    "pbac3a", "pgwr5s", "sbbh2n", "bbbf7s", "sgap2p", "pbwp9a", "bgig6n", "sgwp8n", "lrak7s", "bwwa9s",
+    "bwam8n", "bbal7s", "lgaf4n", "lgif3a", "prwx9a", "lwar8p", "lbbk5s", "lwws5s", "prwj9s", "pbai6p",
+    "srwczp", "sgwd1s", "brbazp", "prwk1a", "sbat6n", "bgbh4n", "lgbs8p", "lgwg5a", "pbbi8n", "pwix3a",
+    "bgit4n", "sgwx2n", "lbwk8n", "bwat4p", "lwilzp", "pgij9s", "swao7a", "swao4n", "lwbf5a", "bbwt1a",
+    "brwg8p", "sbbbzp",
+];
+
+/// `fixtures/grid-s1`, copied from the GRID speaker-s1 folder.
+struct GridSubset;
+
+impl Recipe for GridSubset {
+    fn name(&self) -> &'static str {
+        "grid-s1"
+    }
+    fn summary(&self) -> &'static str {
+        "fixtures/grid-s1: 42 GRID s1 utterances (landmarks, TextGrids, 40 WAVs), topology, manifest rows"
+    }
+    fn owns(&self, rel: &str) -> bool {
+        rel.starts_with("grid-s1/")
+    }
+    fn is_hand_written(&self, rel: &str) -> bool {
+        rel == "grid-s1/README.md"
+    }
+    fn source(&self, ctx: &Context) -> Source {
+        if ctx.grid_dir.join("manifest.tsv").is_file() {
+            Source::Available(ctx.grid_dir.display().to_string())
+        } else {
+            Source::Unavailable(format!(
+                "no GRID source at {} (set TRISEME_GRID_DIR to the grid-s1 folder)",
+                ctx.grid_dir.display()
+            ))
+        }
+    }
+    fn build(&self, ctx: &Context, out: &Path) -> Result<Vec<String>> {
+        grid_subset(&ctx.grid_dir, &GRID_IDS, out)
+    }
+}
+
+/// Copies the utterances `ids` of the GRID folder `src` into `out/grid-s1`: per id
+/// `utterances/<id>.npy`, `utterances/<id>.TextGrid` and, where present, `audio/<id>.wav`;
+/// `face_topology.obj`; and `manifest.tsv` with the source's header and the ids' rows in `ids`
+/// order, byte for byte. Returns the written paths relative to `out`.
+pub fn grid_subset(src: &Path, ids: &[&str], out: &Path) -> Result<Vec<String>> {
+    let manifest_path = src.join("manifest.tsv");
+    let text = fs::read_to_string(&manifest_path)
+        .with_context(|| format!("cannot read {}", manifest_path.display()))?;
+    let mut lines = text.split_inclusive('\n');
+    let header = lines.next().with_context(|| format!("{}: empty manifest", manifest_path.display()))?;
+    let columns: Vec<&str> = header.trim_end_matches(['\r', '\n']).split('\t').collect();
+    ensure!(
+        columns.first() == Some(&"utt"),
+        "{}, line 1: header must start with \"utt\"",
+        manifest_path.display()
+    );
+    let has_audio = columns.iter().position(|c| *c == "has_audio");
+    let mut rows: BTreeMap<&str, (usize, &str)> = BTreeMap::new();
+    for (i, line) in lines.enumerate() {
+        let id = line.split('\t').next().unwrap_or_default();
+        if rows.insert(id, (i + 2, line)).is_some() {
+            bail!("{}, line {}: utterance {id:?} is listed twice", manifest_path.display(), i + 2);
+        }
+    }
+
+    let mut written = Vec::new();
+    let mut copy = |from: PathBuf, rel: String| -> Result<()> {
+        let to = out.join(&rel);
+        if let Some(dir) = to.parent() {
+            fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        }
+        fs::copy(&from, &to)
+            .with_context(|| format!("cannot copy {} to {}", from.display(), to.display()))?;
+        written.push(rel);
+        Ok(())
+    };
+    let mut subset = header.to_owned();
+    for &id in ids {
+        let Some(&(line_no, row)) = rows.get(id) else {
+            bail!("{}: utterance {id:?} is not listed", manifest_path.display());
+        };
+        subset.push_str(row);
+        if !row.ends_with('\n') {
+            subset.push('\n');
+        }
+        for ext in ["npy", "TextGrid"] {
+            let rel = format!("utterances/{id}.{ext}");
+            let from = src.join(&rel);
+            ensure!(from.is_file(), "{}: missing (utterance {id})", from.display());
+            copy(from, format!("grid-s1/{rel}"))?;
+        }
+        let wav = src.join(format!("audio/{id}.wav"));
+        let flag = has_audio.and_then(|c| row.trim_end().split('\t').nth(c));
+        if wav.is_file() {
+            copy(wav, format!("grid-s1/audio/{id}.wav"))?;
+        } else if flag == Some("1") {
+            bail!(
+                "{}, line {line_no}: {id} has has_audio = 1 but {} is missing",
+                manifest_path.display(),
+                wav.display()
+            );
+        }
+    }
+    copy(src.join("face_topology.obj"), "grid-s1/face_topology.obj".to_owned())?;
+    write_atomic(&out.join("grid-s1/manifest.tsv"), subset.as_bytes())?;
+    written.push("grid-s1/manifest.tsv".to_owned());
+    written.sort();
+    Ok(written)
+}
+
+/// What a build or check did and found.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Report {
+    /// Informational lines (rebuilt from, skipped because, ...).
+    pub notes: Vec<String>,
+    /// Files written because their content changed (build mode).
+    pub changed: Vec<String>,
+    /// Stale generated files removed (build mode).
+    pub removed: Vec<String>,
+    /// Everything that makes `--check` fail.
+    pub problems: Vec<String>,
+}
+
+fn selected<'a>(recipes: &'a [Box<dyn Recipe>], only: Option<&str>) -> Result<Vec<&'a dyn Recipe>> {
+    match only {
+        None => Ok(recipes.iter().map(|r| r.as_ref()).collect()),
+        Some(name) => match recipes.iter().find(|r| r.name() == name) {
+            Some(r) => Ok(vec![r.as_ref()]),
+            None => {
+                let names: Vec<&str> = recipes.iter().map(|r| r.name()).collect();
+                bail!("unknown recipe {name:?} (recipes: {})", names.join(", "))
+            }
+        },
+    }
+}
+
+fn unowned(recipes: &[Box<dyn Recipe>], fixtures: &Path) -> Result<Vec<String>> {
+    Ok(list_files(fixtures)?
+        .into_iter()
+        .filter(|rel| rel != manifest::MANIFEST_NAME && !recipes.iter().any(|r| r.owns(rel)))
+        .collect())
+}
+
+fn summary(r: &dyn Recipe, from: &str, files: usize, verb: &str) -> String {
+    if files == 0 {
+        format!("{}: {from}, nothing to rebuild", r.name())
+    } else {
+        format!("{}: {verb} {files} file(s) from {from}", r.name())
+    }
+}
+
+/// Rebuilds the selected recipes into `ctx.fixtures` (writing only files whose bytes change,
+/// removing stale generated files), then rewrites the manifest.
+pub fn build(ctx: &Context, recipes: &[Box<dyn Recipe>], only: Option<&str>) -> Result<Report> {
+    let mut report = Report::default();
+    for r in selected(recipes, only)? {
+        let from = match r.source(ctx) {
+            Source::Available(from) => from,
+            Source::Unavailable(why) => {
+                report.notes.push(format!("skipped {}: {why}", r.name()));
+                continue;
+            }
+        };
+        let staging = TempDir::new(r.name())?;
+        let produced = r.build(ctx, staging.path())?;
+        for rel in &produced {
+            assert!(r.owns(rel), "recipe {} produced {rel}, which it does not own", r.name());
+            let bytes =
+                fs::read(staging.path().join(rel)).with_context(|| format!("cannot read staged {rel}"))?;
+            let dest = ctx.fixtures.join(rel);
+            if fs::read(&dest).ok().as_deref() != Some(bytes.as_slice()) {
+                write_atomic(&dest, &bytes)?;
+                report.changed.push(rel.clone());
+            }
+        }
+        for rel in list_files(&ctx.fixtures)? {
+            if r.owns(&rel) && !r.is_hand_written(&rel) && !produced.contains(&rel) {
+                let path = ctx.fixtures.join(&rel);
+                fs::remove_file(&path).with_context(|| format!("cannot remove {}", path.display()))?;
+                report.removed.push(rel);
+            }
+        }
+        report.notes.push(summary(r, &from, produced.len(), "rebuilt"));
+    }
+    for rel in unowned(recipes, &ctx.fixtures)? {
+        report.notes.push(format!("{rel}: no recipe owns this file (covered by the manifest only)"));
+    }
+    let n = manifest::write(&ctx.fixtures)?;
+    report.notes.push(format!("wrote {} ({n} files)", manifest::MANIFEST_NAME));
+    Ok(report)
+}
+
+/// Verifies without writing: the manifest against the files, and that each selected recipe
+/// whose source is available rebuilds (into a temporary directory) exactly the committed
+/// bytes, with no stale generated file left.
+pub fn check(ctx: &Context, recipes: &[Box<dyn Recipe>], only: Option<&str>) -> Result<Report> {
+    let mut report = Report::default();
+    let chosen = selected(recipes, only)?;
+    report.problems.extend(manifest::verify(&ctx.fixtures)?.iter().map(|p| p.to_string()));
+    for r in chosen {
+        let from = match r.source(ctx) {
+            Source::Available(from) => from,
+            Source::Unavailable(why) => {
+                report.notes.push(format!("skipped {}: {why}", r.name()));
+                continue;
+            }
+        };
+        let staging = TempDir::new(r.name())?;
+        let produced = r.build(ctx, staging.path())?;
+        let before = report.problems.len();
+        for rel in &produced {
+            let bytes =
+                fs::read(staging.path().join(rel)).with_context(|| format!("cannot read staged {rel}"))?;
+            match fs::read(ctx.fixtures.join(rel)) {
+                Ok(committed) if committed == bytes => {}
+                Ok(_) => report.problems.push(format!("{rel}: differs from what recipe {} builds", r.name())),
+                Err(_) => {
+                    report.problems.push(format!("{rel}: recipe {} builds it but it is missing", r.name()))
+                }
+            }
+        }
+        for rel in list_files(&ctx.fixtures)? {
+            if r.owns(&rel) && !r.is_hand_written(&rel) && !produced.contains(&rel) {
+                report.problems.push(format!("{rel}: stale, recipe {} no longer builds it", r.name()));
+            }
+        }
+        let mut note = summary(r, &from, produced.len(), "rebuilt");
+        if !produced.is_empty() {
+            note.push_str(if report.problems.len() == before { ": identical" } else { ": DIFFERENT" });
+        }
+        report.notes.push(note);
+    }
+    for rel in unowned(recipes, &ctx.fixtures)? {
+        report.notes.push(format!("{rel}: no recipe owns this file (covered by the manifest only)"));
+    }
+    Ok(report)
+}
+
+/// Runs the subcommand.
+pub fn run(mut args: Args) -> Result<ExitCode> {
+    let check_only = args.flag("--check");
+    let only = args.value("--only")?;
+    args.finish()?;
+    let ctx = Context::from_env();
+    let recipes = registry();
+    if check_only {
+        let report = check(&ctx, &recipes, only.as_deref())?;
+        for n in &report.notes {
+            println!("{n}");
+        }
+        if report.problems.is_empty() {
+            println!("fixtures/ matches {} and its recipes", manifest::MANIFEST_NAME);
+            Ok(ExitCode::SUCCESS)
+        } else {
+            for p in &report.problems {
+                eprintln!("error: {p}");
+            }
+            eprintln!(
+                "{} problem(s); run `cargo xtask build-dataset` to rebuild the datasets and rewrite fixtures/{}",
+                report.problems.len(),
+                manifest::MANIFEST_NAME
+            );
+            Ok(ExitCode::FAILURE)
+        }
+    } else {
+        let report = build(&ctx, &recipes, only.as_deref())?;
+        for rel in &report.changed {
+            println!("wrote fixtures/{rel}");
+        }
+        for rel in &report.removed {
+            println!("removed stale fixtures/{rel}");
+        }
+        for n in &report.notes {
+            println!("{n}");
+        }
+        Ok(ExitCode::SUCCESS)
+    }
+}
