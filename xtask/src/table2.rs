@@ -14,7 +14,7 @@ use crate::{display_relative, workspace_root};
 
 /// Usage text.
 pub const USAGE: &str = "\
-cargo xtask reproduce-table2 [--table PATH] [--golden PATH] [--check]
+cargo xtask reproduce-table2 [--table PATH] [--golden PATH] [--check] [--markdown]
 
 Builds the paper's Table 2 from a viseme table, prints it and writes the golden file
 (atomically).
@@ -22,7 +22,9 @@ Builds the paper's Table 2 from a viseme table, prints it and writes the golden 
   --table PATH    viseme table, `phoneme<TAB>quartet` (default fixtures/paper/table1.tsv)
   --golden PATH   golden file (default fixtures/golden/table2.txt)
   --check         write nothing; exit 1 with a diff when the golden file is not what would
-                  be written";
+                  be written
+  --markdown      print the Markdown rendering (as embedded in docs/table2.md) instead of
+                  the plain text; the golden file is plain text either way";
 
 /// The viseme table used by default, relative to the workspace root.
 pub const DEFAULT_TABLE: &str = "fixtures/paper/table1.tsv";
@@ -42,6 +44,8 @@ pub struct Options {
     pub golden: PathBuf,
     /// Compare instead of writing.
     pub check: bool,
+    /// Print Markdown instead of plain text.
+    pub markdown: bool,
 }
 
 impl Options {
@@ -49,12 +53,13 @@ impl Options {
     /// defaults from the workspace root.
     pub fn parse(mut args: Args, root: &Path) -> Result<Options> {
         let check = args.flag("--check");
+        let markdown = args.flag("--markdown");
         let cwd = std::env::current_dir().context("cannot determine the current directory")?;
         let path = |v: Option<String>, default: &str| v.map_or_else(|| root.join(default), |p| cwd.join(p));
         let table = path(args.value("--table")?, DEFAULT_TABLE);
         let golden = path(args.value("--golden")?, DEFAULT_GOLDEN);
         args.finish()?;
-        Ok(Options { table, taxonomies: root.join(TAXONOMIES), golden, check })
+        Ok(Options { table, taxonomies: root.join(TAXONOMIES), golden, check, markdown })
     }
 }
 
@@ -130,7 +135,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
             }
         }
     } else {
-        print!("{}", t2.render_text());
+        print!("{}", if opts.markdown { t2.render_markdown() } else { t2.render_text() });
         for p in t2.missing() {
             eprintln!("note: {p} is not in {}", display_relative(&root, &opts.table));
         }

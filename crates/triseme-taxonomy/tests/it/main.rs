@@ -2,6 +2,7 @@
 //! annotation rules, parsing errors, rendering and the learned-vs-reference comparison.
 
 mod compare;
+mod docs;
 mod paper;
 mod parse;
 mod properties;
