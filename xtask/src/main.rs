@@ -1,5 +1,6 @@
 //! `cargo xtask`: the dispatcher over the subcommands in the `xtask` library.
 
+use std::io::Write as _;
 use std::process::ExitCode;
 
 use anyhow::Result;
@@ -39,6 +40,11 @@ fn help() -> String {
     out
 }
 
+/// Prints to stdout, ignoring a closed pipe (`cargo xtask help | head`).
+fn say(text: &str) {
+    let _ = std::io::stdout().write_all(text.as_bytes());
+}
+
 fn main() -> ExitCode {
     let mut args = std::env::args().skip(1);
     let name = args.next();
@@ -46,12 +52,12 @@ fn main() -> ExitCode {
     let result = match name.as_deref() {
         None | Some("help" | "--help" | "-h") => match rest.first() {
             None => {
-                print!("{}", help());
+                say(&help());
                 Ok(ExitCode::SUCCESS)
             }
             Some(sub) => match COMMANDS.iter().find(|c| c.name == sub) {
                 Some(c) => {
-                    println!("{}", c.usage);
+                    say(&format!("{}\n", c.usage));
                     Ok(ExitCode::SUCCESS)
                 }
                 None => Err(anyhow::anyhow!("unknown subcommand {sub:?}\n\n{}", help())),
@@ -59,7 +65,7 @@ fn main() -> ExitCode {
         },
         Some(sub) => match COMMANDS.iter().find(|c| c.name == sub) {
             Some(c) if rest.iter().any(|a| a == "--help" || a == "-h") => {
-                println!("{}", c.usage);
+                say(&format!("{}\n", c.usage));
                 Ok(ExitCode::SUCCESS)
             }
             Some(c) => (c.run)(Args::new(rest)),
