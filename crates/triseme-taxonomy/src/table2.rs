@@ -174,14 +174,9 @@ fn layout(taxonomies: &[Taxonomy]) -> Vec<Vec<Option<usize>>> {
                 if emitted[t][h] {
                     continue;
                 }
-                let mut shared =
-                    taxonomies[t].groups[h].members.iter().filter(|p| first_phonemes.contains(p));
-                let mut any = false;
-                let all_covered = shared.all(|p| {
-                    any = true;
-                    covered.contains(p)
-                });
-                if any && all_covered {
+                let shared: Vec<&Phoneme> =
+                    taxonomies[t].groups[h].members.iter().filter(|p| first_phonemes.contains(p)).collect();
+                if !shared.is_empty() && shared.iter().all(|p| covered.contains(p)) {
                     rows.push(make_row(t, h, &mut emitted));
                 }
             }
