@@ -1,0 +1,2 @@
+//! Lattice benchmark (in progress).
+fn main() {}

@@ -1,0 +1,40 @@
+//! Triphone selection (Bargmann, Blanz & Seidel, §6 "Sentence Generation", eq. (3), Fig. 8–9):
+//! the triphone database of a corpus, candidate lists under a substitution rule, the
+//! concatenation cost, and the exact shortest path through the candidate lattice.
+//!
+//! Owns:
+//!
+//! * [`TriphoneDb`]: every ⟨prev, centre, next⟩ occurrence of every [`UtteranceTrack`]
+//!   (alignment + `T × k` coefficient trajectory, stored once per utterance), each
+//!   [`TriphoneEntry`] with its phone spans, frame range, centre frame, and the centre viseme's
+//!   position and unit tangent; plus the [`TriphoneIndex`] for lookup. Timing convention in
+//!   [`timing`].
+//! * [`candidates()`] / [`CostTable`]: the entries a rule accepts for a target, each with its θ,
+//!   found through the index, with a fallback ladder ([`Tier`]) that never returns an empty list.
+//! * [`NegativeCosine`] (the paper's `φ = −cos α`, α defined precisely there) and
+//!   [`CosineWithDistance`], behind core's [`triseme_core::ConcatenationCost`].
+//! * [`shortest_path`]: exact minimum of `Σ θ + Σ φ`, with exact pruning proved in [`lattice`];
+//!   [`Selector`] ties it all together.
+//!
+//! Design choice: selection is a pure function of plain data. Rules arrive as
+//! `&dyn SubstitutionRule` and costs as `&dyn ConcatenationCost`; this crate knows nothing
+//! about quartets, vertices or files, and depends on `triseme-core` alone. Only the utterances
+//! are serialised; everything derived (entries, tangents, index) is rebuilt by the same code on
+//! load, so a model bundle cannot carry an inconsistent database.
+
+mod candidates;
+mod concat;
+mod db;
+mod error;
+mod index;
+pub mod lattice;
+mod select;
+pub mod timing;
+
+pub use candidates::{Candidate, CandidateOptions, CostTable, Tier, Unit, candidates};
+pub use concat::{CosineWithDistance, NegativeCosine};
+pub use db::{EntryId, PhoneSpans, TriphoneDb, TriphoneEntry, UtteranceId, UtteranceTrack};
+pub use error::SelectionError;
+pub use index::TriphoneIndex;
+pub use lattice::{Node, Path, SearchOptions, SearchStats, shortest_path};
+pub use select::{SelectOptions, SelectedSlot, Selection, Selector};

@@ -1,0 +1,152 @@
+//! Selection end to end: target triphones → candidate lists → lattice → optimal path.
+
+use std::borrow::Cow;
+
+use serde::{Deserialize, Serialize};
+use triseme_core::{Alignment, ConcatenationCost, Phoneme, SubstitutionRule, Triphone};
+
+use crate::candidates::candidates_within;
+use crate::lattice::{Node, SearchOptions, SearchStats, shortest_path};
+use crate::{Candidate, CandidateOptions, CostTable, SelectionError, TriphoneDb};
+
+/// Options of a [`Selector`].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct SelectOptions {
+    /// How the lattice is searched (pruning, cap).
+    pub search: SearchOptions,
+    /// The fallback ladder's costs.
+    pub candidates: CandidateOptions,
+}
+
+/// The choice made for one target.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SelectedSlot {
+    /// The target triphone.
+    pub target: Triphone,
+    /// The chosen candidate (its θ and tier included).
+    pub candidate: Candidate,
+    /// Its index in the slot's candidate list (see [`Selector::candidates`]).
+    pub index: usize,
+    /// Length of the slot's candidate list as searched (after the exact θ window when pruning).
+    pub listed: usize,
+}
+
+/// The optimal selection for a target sequence, with its cost breakdown.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Selection {
+    /// One choice per target, in order.
+    pub slots: Vec<SelectedSlot>,
+    /// φ of each join: `phi[i]` is between slots `i` and `i + 1`.
+    pub phi: Vec<f64>,
+    /// `Σ θ + Σ φ`, accumulated slot by slot.
+    pub total: f64,
+    /// Search counters.
+    pub stats: SearchStats,
+}
+
+/// Picks the optimal candidate sequence for target triphones from a database, under a
+/// substitution rule and a concatenation cost.
+///
+/// Cheap to create from a prebuilt [`CostTable`] ([`Selector::with_table`]); the facade keeps one
+/// table per (model, rule) and makes a selector per synthesis.
+pub struct Selector<'a> {
+    db: &'a TriphoneDb,
+    rule: &'a dyn SubstitutionRule,
+    table: Cow<'a, CostTable>,
+    cost: &'a dyn ConcatenationCost,
+    options: SelectOptions,
+}
+
+impl std::fmt::Debug for Selector<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Selector")
+            .field("entries", &self.db.len())
+            .field("range", &self.cost.range())
+            .field("options", &self.options)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<'a> Selector<'a> {
+    /// A selector that builds its own cost table for `rule` (one rule call per pair of
+    /// inventory phoneme and database phoneme).
+    pub fn new(
+        db: &'a TriphoneDb,
+        rule: &'a dyn SubstitutionRule,
+        cost: &'a dyn ConcatenationCost,
+    ) -> Result<Selector<'a>, SelectionError> {
+        let table = CostTable::new(db, rule)?;
+        Ok(Selector { db, rule, table: Cow::Owned(table), cost, options: SelectOptions::default() })
+    }
+
+    /// A selector over a table built by [`CostTable::new`] for `db` and `rule`.
+    pub fn with_table(
+        db: &'a TriphoneDb,
+        rule: &'a dyn SubstitutionRule,
+        table: &'a CostTable,
+        cost: &'a dyn ConcatenationCost,
+    ) -> Result<Selector<'a>, SelectionError> {
+        table.check(db)?;
+        Ok(Selector { db, rule, table: Cow::Borrowed(table), cost, options: SelectOptions::default() })
+    }
+
+    /// Replaces the options, validating them.
+    pub fn with_options(mut self, options: SelectOptions) -> Result<Selector<'a>, SelectionError> {
+        options.candidates.validate()?;
+        self.options = options;
+        Ok(self)
+    }
+
+    /// The options in use.
+    pub fn options(&self) -> &SelectOptions {
+        &self.options
+    }
+
+    /// The full candidate list of `target` (see [`crate::candidates()`]). Never empty.
+    pub fn candidates(&self, target: &Triphone) -> Result<Vec<Candidate>, SelectionError> {
+        candidates_within(self.db, self.rule, &self.table, target, &self.options.candidates, None)
+    }
+
+    /// The optimal candidate per target (exact minimum of `Σ θ + Σ φ`). An empty target list
+    /// gives an empty selection.
+    ///
+    /// With pruning on and a cost with a range `r`, each slot's list is cut to the exact θ
+    /// window of Lemma 2 ([`crate::lattice`]) before any entry is copied; the list is sorted by
+    /// θ, so the cut is a prefix and indices agree with [`Selector::candidates`].
+    pub fn select(&self, targets: &[Triphone]) -> Result<Selection, SelectionError> {
+        let window = match (self.options.search.prune, self.cost.range()) {
+            (true, Some(r)) if r.is_finite() && r >= 0.0 => Some(2.0 * r),
+            _ => None,
+        };
+        let lists: Vec<Vec<Candidate>> = targets
+            .iter()
+            .map(|t| candidates_within(self.db, self.rule, &self.table, t, &self.options.candidates, window))
+            .collect::<Result<_, _>>()?;
+        let slots: Vec<Vec<Node<'_>>> = lists
+            .iter()
+            .map(|list| {
+                list.iter().map(|c| Node { theta: c.theta, join: self.db.join_point(c.unit) }).collect()
+            })
+            .collect();
+        let path = shortest_path(&slots, self.cost, &self.options.search)?;
+        let slots = targets
+            .iter()
+            .zip(&lists)
+            .zip(&path.choice)
+            .map(|((&target, list), &index)| SelectedSlot {
+                target,
+                candidate: list[index],
+                index,
+                listed: list.len(),
+            })
+            .collect();
+        Ok(Selection { slots, phi: path.phi, total: path.total, stats: path.stats })
+    }
+
+    /// [`Selector::select`] for the target triphones of an alignment's phones
+    /// ([`Triphone::sequence`]: `SIL` beyond the ends).
+    pub fn select_alignment(&self, alignment: &Alignment) -> Result<Selection, SelectionError> {
+        let phones: Vec<Phoneme> = alignment.segments().iter().map(|s| s.phoneme).collect();
+        self.select(&Triphone::sequence(&phones))
+    }
+}
