@@ -123,11 +123,12 @@ fn build_alignment(segments: Vec<(PhoneSegment, usize)>, origin: &str) -> Result
     Alignment::with_gaps_as_silence(kept).map_err(|error| {
         let index = alignment_error_index(&error);
         let line = index.and_then(|i| lines.get(i).copied());
-        let context = match index {
-            Some(i) => format!("segment {}", i + 1),
-            None => "label file".to_owned(),
-        };
-        FormatError::new(origin, line, FormatErrorKind::Alignment { context, error })
+        // The core error names the 0-based segment; the line locates it in the file.
+        FormatError::new(
+            origin,
+            line,
+            FormatErrorKind::Alignment { context: "invalid alignment".to_owned(), error },
+        )
     })
 }
 

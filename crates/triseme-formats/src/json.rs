@@ -10,7 +10,7 @@ use std::fmt;
 use std::path::Path;
 
 use serde::Deserialize;
-use serde::de::{self, DeserializeOwned, SeqAccess, Visitor};
+use serde::de::{self, DeserializeOwned, Error as _, MapAccess, SeqAccess, Visitor};
 use triseme_core::{Alignment, BOUNDARY_TOLERANCE, PhoneSegment, Phoneme, WordSegment};
 
 use crate::textgrid::{alignment_error_index, phone_label};
@@ -33,6 +33,7 @@ pub fn read_json_alignment(path: &Path) -> Result<TimedTranscript, FormatError> 
 pub fn parse_json_alignment(bytes: &[u8], origin: &str) -> Result<TimedTranscript, FormatError> {
     let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
     #[derive(Deserialize)]
+    #[serde(rename = "TrisemeAlignment")]
     struct Header {
         format: Option<serde_json::Value>,
         version: Option<serde_json::Value>,
@@ -54,14 +55,27 @@ pub fn parse_json_alignment(bytes: &[u8], origin: &str) -> Result<TimedTranscrip
         ));
     }
     let doc: Doc = from_slice(bytes, origin)?;
-    let phones = Alignment::new(doc.phones.0).map_err(|error| {
+    let segments = doc
+        .phones
+        .0
+        .into_iter()
+        .map(|s| PhoneSegment {
+            phoneme: s.phoneme.expect("phone spans carry a phoneme"),
+            start: s.start,
+            end: s.end,
+        })
+        .collect();
+    let phones = Alignment::new(segments).map_err(|error| {
         let context = match alignment_error_index(&error) {
             Some(i) => format!("phones[{i}]"),
             None => "phones".to_owned(),
         };
         FormatError::new(origin, None, FormatErrorKind::Alignment { context, error })
     })?;
-    Ok(TimedTranscript { phones, words: doc.words.map(|w| w.0) })
+    let words = doc.words.map(|w| {
+        w.0.into_iter().map(|s| WordSegment { word: s.label, start: s.start, end: s.end }).collect()
+    });
+    Ok(TimedTranscript { phones, words })
 }
 
 fn from_slice<T: DeserializeOwned>(bytes: &[u8], origin: &str) -> Result<T, FormatError> {
@@ -81,7 +95,7 @@ fn strip_position(message: &str) -> &str {
 }
 
 #[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, rename = "TrisemeAlignment")]
 struct Doc {
     #[allow(dead_code)] // checked by the header pass
     format: String,
@@ -92,26 +106,101 @@ struct Doc {
     words: Option<Words>,
 }
 
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RawPhone {
-    #[serde(deserialize_with = "phone_label_de")]
-    phone: Phoneme,
+#[derive(Clone, Copy, PartialEq)]
+enum SpanKind {
+    Phone,
+    Word,
+}
+
+impl SpanKind {
+    fn array(self) -> &'static str {
+        match self {
+            SpanKind::Phone => "phones",
+            SpanKind::Word => "words",
+        }
+    }
+
+    fn label_key(self) -> &'static str {
+        match self {
+            SpanKind::Phone => "phone",
+            SpanKind::Word => "word",
+        }
+    }
+}
+
+/// One `{"phone"|"word", "start", "end"}` object, validated against its predecessor while
+/// serde_json is still inside the object, so the error's position is the object's.
+#[derive(Clone, Copy)]
+struct SpanSeed {
+    kind: SpanKind,
+    index: usize,
+    previous_end: Option<f64>,
+}
+
+struct RawSpan {
+    label: String,
+    phoneme: Option<Phoneme>,
     start: f64,
     end: f64,
 }
 
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RawWord {
-    word: String,
-    start: f64,
-    end: f64,
+/// Prefixes a nested error with the element path, dropping its (re-added) position.
+fn prefixed<E: de::Error>(what: &str, e: impl fmt::Display) -> E {
+    E::custom(format!("{what}: {}", strip_position(&e.to_string())))
 }
 
-fn phone_label_de<'de, D: de::Deserializer<'de>>(d: D) -> Result<Phoneme, D::Error> {
-    let label = String::deserialize(d)?;
-    Phoneme::parse_label(&label).map_err(|e| de::Error::custom(format!("field \"phone\": {e}")))
+impl<'de> de::DeserializeSeed<'de> for SpanSeed {
+    type Value = RawSpan;
+    fn deserialize<D: de::Deserializer<'de>>(self, d: D) -> Result<RawSpan, D::Error> {
+        d.deserialize_map(self)
+    }
+}
+
+impl<'de> Visitor<'de> for SpanSeed {
+    type Value = RawSpan;
+
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "a {{\"{}\", \"start\", \"end\"}} object", self.kind.label_key())
+    }
+
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<RawSpan, A::Error> {
+        let what = format!("{}[{}]", self.kind.array(), self.index);
+        let label_key = self.kind.label_key();
+        let (mut label, mut start, mut end): (Option<String>, Option<f64>, Option<f64>) = (None, None, None);
+        while let Some(key) = map.next_key::<String>().map_err(|e| prefixed::<A::Error>(&what, e))? {
+            let field = format!("{what}.{key}");
+            let duplicate = || A::Error::custom(format!("{what}: duplicate field `{key}`"));
+            if key == label_key {
+                if label.is_some() {
+                    return Err(duplicate());
+                }
+                label = Some(map.next_value().map_err(|e| prefixed::<A::Error>(&field, e))?);
+            } else if key == "start" || key == "end" {
+                let slot = if key == "start" { &mut start } else { &mut end };
+                if slot.is_some() {
+                    return Err(duplicate());
+                }
+                *slot = Some(map.next_value().map_err(|e| prefixed::<A::Error>(&field, e))?);
+            } else {
+                return Err(A::Error::custom(format!(
+                    "{what}: unknown field `{key}`, expected `{label_key}`, `start` or `end`"
+                )));
+            }
+        }
+        let missing = |k: &str| A::Error::custom(format!("{what}: missing field `{k}`"));
+        let label = label.ok_or_else(|| missing(label_key))?;
+        let start = start.ok_or_else(|| missing("start"))?;
+        let end = end.ok_or_else(|| missing("end"))?;
+        let phoneme = match self.kind {
+            SpanKind::Phone => Some(
+                Phoneme::parse_label(&label)
+                    .map_err(|e| prefixed::<A::Error>(&format!("{what}.phone"), e))?,
+            ),
+            SpanKind::Word => None,
+        };
+        check_span::<A::Error>(&what, start, end, self.previous_end, self.kind == SpanKind::Phone)?;
+        Ok(RawSpan { label, phoneme, start, end })
+    }
 }
 
 /// Checks one span; `previous_end` is `None` for the first. `tiling` also rejects gaps.
@@ -149,63 +238,38 @@ fn check_span<E: de::Error>(
     Ok(())
 }
 
-struct Phones(Vec<PhoneSegment>);
-struct Words(Vec<WordSegment>);
+/// An array of spans of one kind.
+struct Spans<const PHONES: bool>(Vec<RawSpan>);
+type Phones = Spans<true>;
+type Words = Spans<false>;
 
-impl<'de> Deserialize<'de> for Phones {
+impl<'de, const PHONES: bool> Deserialize<'de> for Spans<PHONES> {
     fn deserialize<D: de::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl<'de> Visitor<'de> for V {
-            type Value = Phones;
+        struct V<const P: bool>;
+        impl<'de, const P: bool> Visitor<'de> for V<P> {
+            type Value = Spans<P>;
             fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.write_str("an array of {\"phone\", \"start\", \"end\"} objects")
+                f.write_str(if P { "an array of phone objects" } else { "an array of word objects" })
             }
-            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Phones, A::Error> {
-                let mut out: Vec<PhoneSegment> = Vec::new();
-                loop {
-                    let what = format!("phones[{}]", out.len());
-                    let next = seq.next_element::<RawPhone>().map_err(|e| {
-                        de::Error::custom(format!("{what}: {}", strip_position(&e.to_string())))
-                    })?;
-                    let Some(p) = next else { break };
-                    check_span::<A::Error>(&what, p.start, p.end, out.last().map(|s| s.end), true)?;
-                    out.push(PhoneSegment { phoneme: p.phone, start: p.start, end: p.end });
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Spans<P>, A::Error> {
+                let kind = if P { SpanKind::Phone } else { SpanKind::Word };
+                let mut out: Vec<RawSpan> = Vec::new();
+                while let Some(span) = seq.next_element_seed(SpanSeed {
+                    kind,
+                    index: out.len(),
+                    previous_end: out.last().map(|s| s.end),
+                })? {
+                    out.push(span);
                 }
-                if out.is_empty() {
+                if P && out.is_empty() {
                     return Err(de::Error::custom(
                         "\"phones\" is empty; an alignment needs at least one phone",
                     ));
                 }
-                Ok(Phones(out))
+                Ok(Spans(out))
             }
         }
-        d.deserialize_seq(V)
-    }
-}
-
-impl<'de> Deserialize<'de> for Words {
-    fn deserialize<D: de::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl<'de> Visitor<'de> for V {
-            type Value = Words;
-            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.write_str("an array of {\"word\", \"start\", \"end\"} objects")
-            }
-            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Words, A::Error> {
-                let mut out: Vec<WordSegment> = Vec::new();
-                loop {
-                    let what = format!("words[{}]", out.len());
-                    let next = seq.next_element::<RawWord>().map_err(|e| {
-                        de::Error::custom(format!("{what}: {}", strip_position(&e.to_string())))
-                    })?;
-                    let Some(w) = next else { break };
-                    check_span::<A::Error>(&what, w.start, w.end, out.last().map(|s| s.end), false)?;
-                    out.push(WordSegment { word: w.word, start: w.start, end: w.end });
-                }
-                Ok(Words(out))
-            }
-        }
-        d.deserialize_seq(V)
+        d.deserialize_seq(V::<PHONES>)
     }
 }
 

@@ -544,6 +544,20 @@ impl Checker<'_> {
         Ok(())
     }
 
+    fn order(
+        &self,
+        line: Option<usize>,
+        what: &str,
+        xmin: f64,
+        previous_end: f64,
+    ) -> Result<(), FormatError> {
+        if xmin < previous_end - BOUNDARY_TOLERANCE {
+            let kind = FormatErrorKind::Unsorted { what: what.to_owned(), start: xmin, previous_end };
+            return Err(self.err(line, kind));
+        }
+        Ok(())
+    }
+
     fn interval(
         &self,
         line: Option<usize>,
@@ -554,10 +568,7 @@ impl Checker<'_> {
         (tmin, tmax): (f64, f64),
     ) -> Result<(), FormatError> {
         self.range(line, what, xmin, xmax)?;
-        if xmin < previous_end - BOUNDARY_TOLERANCE {
-            let kind = FormatErrorKind::Unsorted { what: what.to_owned(), start: xmin, previous_end };
-            return Err(self.err(line, kind));
-        }
+        self.order(line, what, xmin, previous_end)?;
         if xmin < tmin - BOUNDARY_TOLERANCE || xmax > tmax + BOUNDARY_TOLERANCE {
             let kind = FormatErrorKind::OutOfBounds {
                 what: what.to_owned(),
@@ -819,6 +830,12 @@ struct Parser<'a> {
     origin: &'a str,
 }
 
+/// A syntax description as messages show it: `"xmax = <number>"` (left alone when it already
+/// contains quotes, like `File type = "ooTextFile"`).
+fn quoted(desc: &str) -> String {
+    if desc.contains('"') { desc.to_owned() } else { format!("\"{desc}\"") }
+}
+
 fn normalise_label(word: &str) -> String {
     word.trim_end_matches(['=', ':', '?']).to_ascii_lowercase()
 }
@@ -830,11 +847,11 @@ impl<'a> Parser<'a> {
 
     fn expected(&self, desc: &str, token: &Token<'_>) -> FormatError {
         let found = self.lex.line_text(token.start).to_owned();
-        self.err(token.line, FormatErrorKind::Expected { expected: desc.to_owned(), found })
+        self.err(token.line, FormatErrorKind::Expected { expected: quoted(desc), found })
     }
 
     fn eof(&self, desc: &str) -> FormatError {
-        self.err(self.lex.last_line, FormatErrorKind::UnexpectedEof { expected: desc.to_owned() })
+        self.err(self.lex.last_line, FormatErrorKind::UnexpectedEof { expected: quoted(desc) })
     }
 
     /// Reads the next value, skipping labels; checks the label on the value's line, if any.
@@ -955,7 +972,7 @@ impl<'a> Parser<'a> {
 
     fn marker_mismatch(&self, desc: String, line: usize, start: usize) -> FormatError {
         let found = self.lex.line_text(start).to_owned();
-        self.err(line, FormatErrorKind::Expected { expected: desc, found })
+        self.err(line, FormatErrorKind::Expected { expected: quoted(&desc), found })
     }
 
     fn textgrid(mut self) -> Result<TextGrid, FormatError> {
@@ -1102,6 +1119,7 @@ impl<'a> Parser<'a> {
                 let what = format!("{tier_what} interval {i}");
                 let (xmin, line) = self.number(&["xmin"], "xmin = <number>")?;
                 checker.finite(Some(line), &format!("{what} xmin"), xmin)?;
+                checker.order(Some(line), &what, xmin, previous)?;
                 let (xmax, line) = self.number(&["xmax"], "xmax = <number>")?;
                 checker.interval(Some(line), &what, xmin, xmax, previous, (tmin, tmax))?;
                 let (text, line) = self.string(&["text"], "text = <string>")?;
