@@ -1,0 +1,105 @@
+//! User errors are `Result`s naming the row, column and value.
+
+use triseme_core::Matrix;
+use triseme_pca::{Pca, PcaError, PcaParams, PcaParts};
+
+use crate::planted;
+
+fn fitted() -> Pca {
+    let data = planted(9, 50, 6, &[4.0, 1.0], 0.01);
+    Pca::fit(&PcaParams { components: 3, every: 1 }, &data.rows).unwrap()
+}
+
+#[test]
+fn too_few_samples() {
+    let one = vec![vec![1.0, 2.0]];
+    let err = Pca::fit(&PcaParams::default(), &one).unwrap_err();
+    assert_eq!(err, PcaError::TooFewSamples { samples: 1, rows: 1, every: 1 });
+    let five = vec![vec![1.0, 2.0]; 5];
+    let err = Pca::fit(&PcaParams { components: 2, every: 10 }, &five).unwrap_err();
+    assert_eq!(err.to_string(), "1 samples (every 10-th of 5 rows), at least 2 are needed");
+    let none: Vec<Vec<f64>> = Vec::new();
+    assert!(matches!(
+        Pca::fit(&PcaParams::default(), &none),
+        Err(PcaError::TooFewSamples { samples: 0, .. })
+    ));
+    let same = vec![vec![1.0, 2.0]; 5];
+    assert_eq!(Pca::fit(&PcaParams::default(), &same).unwrap_err(), PcaError::NoVariance { samples: 5 });
+}
+
+#[test]
+fn non_finite_fit_data_names_row_and_column() {
+    let mut rows = planted(10, 20, 4, &[1.0], 0.1).rows;
+    rows[7][2] = f64::NAN;
+    let err = Pca::fit(&PcaParams::default(), &rows).unwrap_err();
+    assert!(matches!(err, PcaError::NonFinite { row: 7, column: 2, value } if value.is_nan()), "{err}");
+    assert_eq!(err.to_string(), "row 7, column 2: non-finite value NaN");
+    // A NaN outside the subsample is not read.
+    assert!(Pca::fit(&PcaParams { components: 2, every: 2 }, &rows).is_ok());
+}
+
+#[test]
+fn invalid_parameters() {
+    let rows = planted(11, 20, 4, &[1.0], 0.1).rows;
+    let err = Pca::fit(&PcaParams { components: 0, every: 1 }, &rows).unwrap_err();
+    assert_eq!(err.to_string(), "invalid parameter: components = 0, must be at least 1");
+    let err = Pca::fit(&PcaParams { components: 3, every: 0 }, &rows).unwrap_err();
+    assert!(matches!(err, PcaError::InvalidParams { field: "every", .. }));
+    let empty = vec![Vec::<f64>::new(); 3];
+    assert_eq!(Pca::fit(&PcaParams::default(), &empty).unwrap_err(), PcaError::EmptyDimension);
+}
+
+#[test]
+fn dimension_mismatches() {
+    let mut rows = planted(12, 20, 4, &[1.0], 0.1).rows;
+    rows[3].push(0.0);
+    let err = Pca::fit(&PcaParams::default(), &rows).unwrap_err();
+    assert_eq!(err, PcaError::DimensionMismatch { row: 3, expected: 4, actual: 5 });
+    // Also when the row is skipped by the subsample.
+    assert!(matches!(
+        Pca::fit(&PcaParams { components: 2, every: 2 }, &rows),
+        Err(PcaError::DimensionMismatch { row: 3, .. })
+    ));
+    let pca = fitted();
+    assert_eq!(pca.try_project(&[0.0; 5]).unwrap_err().to_string(), "row 0 has 5 values, expected 6");
+    let mut stream = vec![vec![0.0; 6]; 10];
+    stream[7] = vec![0.0; 2];
+    assert_eq!(
+        pca.project_all(&stream).unwrap_err(),
+        PcaError::DimensionMismatch { row: 7, expected: 6, actual: 2 }
+    );
+    stream[7] = vec![0.0, 0.0, f64::INFINITY, 0.0, 0.0, 0.0];
+    assert!(matches!(pca.project_all(&stream), Err(PcaError::NonFinite { row: 7, column: 2, .. })));
+    assert!(matches!(
+        pca.try_reconstruct(&[0.0; 4]),
+        Err(PcaError::DimensionMismatch { expected: 3, actual: 4, .. })
+    ));
+    assert!(matches!(pca.try_reconstruct(&[f64::NAN]), Err(PcaError::NonFinite { column: 0, .. })));
+}
+
+#[test]
+#[should_panic(expected = "Pca::project: row 0 has 2 values, expected 6")]
+fn the_trait_panics_where_it_has_no_error_channel() {
+    use triseme_core::LinearBasis;
+    fitted().project(&[1.0, 2.0]);
+}
+
+#[test]
+fn stored_parts_are_validated() {
+    let pca = fitted();
+    let parts: PcaParts = pca.clone().into();
+    assert_eq!(Pca::try_from(parts.clone()).unwrap(), pca);
+    let mut bad = parts.clone();
+    bad.mean.pop();
+    assert!(matches!(Pca::try_from(bad), Err(PcaError::InvalidModel { .. })));
+    let mut bad = parts.clone();
+    bad.components = Matrix::new(3, 6, vec![0.5; 18]).unwrap();
+    let err = Pca::try_from(bad).unwrap_err();
+    assert!(err.to_string().starts_with("invalid PCA model: components 0 and 0 have inner product"), "{err}");
+    let mut bad = parts.clone();
+    bad.explained_variance.reverse();
+    assert!(matches!(Pca::try_from(bad), Err(PcaError::InvalidModel { .. })));
+    let mut bad = parts;
+    bad.total_variance = f64::NAN;
+    assert!(matches!(Pca::try_from(bad), Err(PcaError::InvalidModel { .. })));
+}

@@ -1,0 +1,147 @@
+//! Real data: the lip PCA (paper §3) and the region PCA (§2) on GRID speaker s1.
+//!
+//! The frames are aligned by a small stub of the registration stage (a per-frame similarity of
+//! the 19 stable landmarks onto the first frame's, Umeyama's method via faer's SVD), so this
+//! crate's tests do not depend on `triseme-registration`.
+
+use std::path::Path;
+
+use faer::Mat;
+use triseme_core::LandmarkSeq;
+use triseme_pca::{Pca, PcaParams};
+
+use crate::npy;
+
+const CS: [f64; 3] = [360.0, 288.0, 360.0];
+const STABLE: &[usize] =
+    &[151, 9, 8, 108, 337, 69, 299, 168, 6, 197, 195, 193, 417, 122, 351, 33, 133, 362, 263];
+const LIPS9: &[usize] = &[61, 291, 37, 267, 84, 314, 13, 14, 17];
+const LIPS: &[usize] = &[
+    0, 13, 14, 17, 37, 39, 40, 61, 78, 80, 81, 82, 84, 87, 88, 91, 95, 146, 178, 181, 185, 191, 267, 269,
+    270, 291, 308, 310, 311, 312, 314, 317, 318, 321, 324, 375, 402, 405, 409, 415,
+];
+const LOWER_FACE: &[usize] = &[
+    0, 2, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 32, 37, 38, 39, 40, 41, 42, 43, 57, 58, 59, 60, 61, 62, 64,
+    72, 73, 74, 75, 76, 77, 78, 80, 81, 82, 83, 84, 85, 86, 87, 88, 89, 90, 91, 92, 94, 95, 96, 97, 98, 99,
+    106, 125, 132, 135, 136, 138, 140, 141, 146, 147, 148, 149, 150, 152, 164, 165, 166, 167, 169, 170, 171,
+    172, 175, 176, 177, 178, 179, 180, 181, 182, 183, 184, 185, 186, 187, 191, 192, 194, 199, 200, 201, 202,
+    203, 204, 205, 206, 207, 208, 210, 211, 212, 213, 214, 215, 216, 219, 235, 238, 240, 241, 242, 250, 262,
+    267, 268, 269, 270, 271, 272, 273, 287, 288, 289, 290, 291, 292, 294, 302, 303, 304, 305, 306, 307, 308,
+    310, 311, 312, 313, 314, 315, 316, 317, 318, 319, 320, 321, 322, 324, 325, 326, 327, 328, 335, 354, 361,
+    364, 365, 367, 369, 370, 375, 376, 377, 378, 379, 391, 392, 393, 394, 395, 396, 397, 400, 401, 402, 403,
+    404, 405, 406, 407, 408, 409, 410, 411, 415, 416, 418, 421, 422, 423, 424, 425, 426, 427, 428, 430, 431,
+    432, 433, 434, 435, 436, 439, 455, 458, 460, 461, 462,
+];
+
+fn pixel(seq: &LandmarkSeq, t: usize, p: usize) -> [f64; 3] {
+    let q = seq.point(t, p);
+    [0, 1, 2].map(|k| f64::from(q[k]) * CS[k])
+}
+
+/// Stub registration: aligns every valid frame's stable landmarks onto `template` by a
+/// similarity and returns all frames' aligned points (pixels), valid frames only.
+fn align(seq: &LandmarkSeq, template: &[[f64; 3]]) -> Vec<Vec<[f64; 3]>> {
+    let n = STABLE.len() as f64;
+    let my = [0, 1, 2].map(|k| template.iter().map(|p| p[k]).sum::<f64>() / n);
+    let mut out = Vec::new();
+    for t in (0..seq.frames()).filter(|&t| !seq.is_missing(t)) {
+        let src: Vec<[f64; 3]> = STABLE.iter().map(|&i| pixel(seq, t, i)).collect();
+        let mx = [0, 1, 2].map(|k| src.iter().map(|p| p[k]).sum::<f64>() / n);
+        let cov = Mat::<f64>::from_fn(3, 3, |i, j| {
+            src.iter().zip(template).map(|(x, y)| (y[i] - my[i]) * (x[j] - mx[j])).sum::<f64>() / n
+        });
+        let var_x: f64 =
+            src.iter().map(|x| (0..3).map(|k| (x[k] - mx[k]).powi(2)).sum::<f64>()).sum::<f64>() / n;
+        let svd = cov.svd().unwrap();
+        let (u, s, v) = (svd.U(), svd.S().column_vector(), svd.V());
+        let det = |m: faer::MatRef<'_, f64>| m.determinant();
+        let d = if det(u) * det(v) < 0.0 { -1.0 } else { 1.0 };
+        let diag = [1.0, 1.0, d];
+        let r = Mat::<f64>::from_fn(3, 3, |i, j| (0..3).map(|k| u[(i, k)] * diag[k] * v[(j, k)]).sum());
+        let scale = (s[0] + s[1] + d * s[2]) / var_x;
+        let apply = |p: [f64; 3]| {
+            [0, 1, 2].map(|i| my[i] + scale * (0..3).map(|j| r[(i, j)] * (p[j] - mx[j])).sum::<f64>())
+        };
+        out.push((0..seq.points()).map(|p| apply(pixel(seq, t, p))).collect());
+    }
+    out
+}
+
+fn aligned_corpus(dir: &Path) -> Vec<Vec<[f64; 3]>> {
+    let utts = npy::utterances(dir);
+    let first = npy::load(dir, &utts[0]);
+    let template: Vec<[f64; 3]> = STABLE.iter().map(|&i| pixel(&first, 0, i)).collect();
+    utts.iter().flat_map(|u| align(&npy::load(dir, u), &template)).collect()
+}
+
+fn region(frame: &[[f64; 3]], indices: &[usize]) -> Vec<f64> {
+    indices.iter().flat_map(|&i| frame[i]).collect()
+}
+
+fn cumulative(pca: &Pca, k: usize) -> f64 {
+    pca.explained_variance_ratio()[..k].iter().sum()
+}
+
+fn check(label: &str, frames: &[Vec<[f64; 3]>]) {
+    // Lip PCA, paper §3: nine lip points (27-D) → 8.
+    let lips9: Vec<Vec<f64>> = frames.iter().map(|f| region(f, LIPS9)).collect();
+    let lip = Pca::fit(&PcaParams::PAPER_LIPS, &lips9).unwrap();
+    let ratios: Vec<String> = lip.explained_variance_ratio().iter().map(|r| format!("{r:.4}")).collect();
+    println!(
+        "{label}: lip PCA (27-D → 8) on {} frames: ratios [{}], cumulative {:.4}",
+        lip.samples(),
+        ratios.join(", "),
+        cumulative(&lip, 8)
+    );
+    assert_eq!(lip.components(), 8);
+    assert!(cumulative(&lip, 8) >= 0.99, "8 lip components hold {:.4}", cumulative(&lip, 8));
+    let coeffs = lip.project_all(&lips9).unwrap();
+    let mut ss = 0.0;
+    for (x, c) in lips9.iter().zip(coeffs.iter_rows()) {
+        ss += x.iter().zip(lip.try_reconstruct(c).unwrap()).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
+    }
+    let lip_rms = (ss / (lips9.len() * 27) as f64).sqrt();
+    println!("{label}: lip PCA reconstruction RMS {lip_rms:.4} px per coordinate");
+    assert!(lip_rms < 0.2, "lip reconstruction RMS {lip_rms} px");
+
+    // FACEMESH_LIPS: the data README reports 5 components holding 99.1% of its variance.
+    let lips: Vec<Vec<f64>> = frames.iter().map(|f| region(f, LIPS)).collect();
+    let contour = Pca::fit(&PcaParams { components: 10, every: 1 }, &lips).unwrap();
+    println!("{label}: FACEMESH_LIPS PCA: 5 components hold {:.4}", cumulative(&contour, 5));
+    assert!(cumulative(&contour, 5) > 0.97);
+
+    // Region PCA, paper §2: lower face (3·211-D) → 50, fitted on every 10th frame.
+    let lower: Vec<Vec<f64>> = frames.iter().map(|f| region(f, LOWER_FACE)).collect();
+    let face = Pca::fit(&PcaParams { components: 50, every: 10 }, &lower).unwrap();
+    let coeffs = face.project_all(&lower).unwrap();
+    let mut ss = 0.0;
+    for (x, c) in lower.iter().zip(coeffs.iter_rows()) {
+        ss += x.iter().zip(face.try_reconstruct(c).unwrap()).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
+    }
+    let face_rms = (ss / (lower.len() * 3 * LOWER_FACE.len()) as f64).sqrt();
+    println!(
+        "{label}: region PCA (633-D → {}) on {} of {} frames: 8 components hold {:.4}, 50 hold {:.4}; \
+         reconstruction RMS over all frames {face_rms:.4} px per coordinate",
+        face.components(),
+        face.samples(),
+        lower.len(),
+        cumulative(&face, 8),
+        cumulative(&face, face.components())
+    );
+    assert!(cumulative(&face, face.components()) > 0.95);
+    assert!(face_rms < 0.5, "region reconstruction RMS {face_rms} px");
+}
+
+#[test]
+fn fixture_lip_and_region_pca() {
+    check("fixture (42 utterances)", &aligned_corpus(&npy::fixture_dir()));
+}
+
+#[test]
+fn shared_dev_set_lip_and_region_pca() {
+    let Some(dir) = npy::shared_dir() else {
+        println!("skipped: no GRID dev set at $TRISEME_GRID_DIR or ../shared/data/grid-s1");
+        return;
+    };
+    check("dev set (500 utterances)", &aligned_corpus(&dir));
+}
