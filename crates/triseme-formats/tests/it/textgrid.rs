@@ -508,3 +508,23 @@ fn io_errors_name_the_path() {
     assert!(matches!(e.kind, FormatErrorKind::Io(_)));
     assert!(e.to_string().starts_with("/nonexistent/x.TextGrid: I/O error"), "{e}");
 }
+
+#[test]
+fn long_writer_reproduces_the_fixture_layout_up_to_number_formatting() {
+    let path = crate::fixture_dir().join("utterances/bbal7s.TextGrid");
+    let original = std::fs::read_to_string(&path).unwrap();
+    let written = read_textgrid(&path).unwrap().to_text(TextGridFormat::Long);
+    assert_eq!(original.lines().count(), written.lines().count());
+    for (a, b) in original.lines().zip(written.lines()) {
+        if a == b {
+            continue;
+        }
+        // Only `label = <number> ` lines may differ, and only in how the number is written.
+        let split = |l: &str| l.rsplit_once(" = ").map(|(k, v)| (k.to_owned(), v.trim().parse::<f64>().ok()));
+        let (ka, va) = split(a).unwrap_or_else(|| panic!("{a:?} vs {b:?}"));
+        let (kb, vb) = split(b).unwrap_or_else(|| panic!("{a:?} vs {b:?}"));
+        assert_eq!(ka, kb);
+        assert!(va.is_some() && va == vb, "{a:?} vs {b:?}");
+        assert!(a.ends_with(' ') && b.ends_with(' '), "Praat's trailing space");
+    }
+}
