@@ -753,11 +753,16 @@ impl<'a> Lexer<'a> {
             self.pos += 1; // closing quote
             Tok::Str(body)
         } else {
-            while let Some(b) = self.byte(self.pos) {
-                if b.is_ascii_whitespace() || b == b'"' {
-                    break;
-                }
+            // `=` is a word of its own, so `xmin=0` reads like `xmin = 0` (Praat accepts both).
+            if text.as_bytes()[start] == b'=' {
                 self.pos += 1;
+            } else {
+                while let Some(b) = self.byte(self.pos) {
+                    if b.is_ascii_whitespace() || b == b'"' || b == b'=' {
+                        break;
+                    }
+                    self.pos += 1;
+                }
             }
             // `pos` stops at ASCII bytes only, so this is a char boundary.
             let word = &text[start..self.pos];

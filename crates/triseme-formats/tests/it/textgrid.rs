@@ -125,6 +125,7 @@ fn encodings_bom_crlf_and_comments() {
     assert_eq!(parse_textgrid(&utf16(SAMPLE, false), "t").unwrap(), expected);
     assert_eq!(parse_textgrid(&utf16(SAMPLE, true), "t").unwrap(), expected);
     assert_eq!(parse(&SAMPLE.replace('\n', "\r\n")).unwrap(), expected);
+    assert_eq!(parse(&SAMPLE.replace(" = ", "=")).unwrap(), expected, "labels glued to their values");
     let commented = SAMPLE.replace("size = 2\n", "size = 2 ! two tiers\n! a whole-line comment\n");
     assert_eq!(parse(&commented).unwrap(), expected);
 }
