@@ -12,10 +12,14 @@
 //! point of the whole (amplitude ½) and the amplitude response is [`LowPass::response`]
 //! `= 1 / (1 + (tan(πf/fs) / tan(πfc/fs))^{2N})`.
 //!
-//! **Edges.** Before filtering, each track is extended at both ends by odd reflection
-//! (`2·x₀ − x_j`, like SciPy's `filtfilt` default) over about three periods of the cut-off, and
-//! every section starts in its steady state for the first padded value. A constant or a linear
-//! ramp therefore passes unchanged, and the ends of a track do not droop towards zero.
+//! **Edges.** The straight line through a track's first and last values is subtracted before
+//! filtering and added back after: a line passes a zero-phase low-pass of unit DC gain
+//! unchanged, and what is left is 0 at both ends. That residual is extended at both ends by odd
+//! reflection (`2·x₀ − x_j`, like SciPy's `filtfilt` default) over six periods of the cut-off
+//! (reflected again as often as needed when the track is shorter), and every section starts in
+//! its steady state for the first padded value. So a constant or a linear ramp passes exactly,
+//! a track of any length (2 samples or more) is handled, and the ends do not droop towards zero
+//! as they would with zero padding. Tracks of 0 or 1 samples are returned as they are.
 //!
 //! **Default cut-off: 10 Hz.** Articulatory movements of lips and jaw are concentrated below
 //! about 8–10 Hz (syllable rates are 4–7 Hz; the fastest lip gestures, bilabial releases, have
@@ -156,10 +160,11 @@ impl LowPass {
             .collect()
     }
 
-    fn pad_len(&self, fps: f64, len: usize) -> usize {
-        // About three periods of the cut-off, and never less than SciPy's 3·(2·sections + 1).
-        let periods = (3.0 * fps / self.effective_cutoff(fps)).ceil() as usize;
-        periods.max(3 * (self.order + 1)).min(len.saturating_sub(1))
+    fn pad_len(&self, fps: f64) -> usize {
+        // Six periods of the cut-off, and never less than 6·(order + 1) samples: the start-up
+        // transient of the sections has decayed long before the data begin.
+        let periods = (6.0 * fps / self.effective_cutoff(fps)).ceil() as usize;
+        periods.max(6 * (self.order + 1))
     }
 
     /// Filters one track sampled at `fps` in place (zero phase, reflection-padded). A track
@@ -220,12 +225,17 @@ impl LowPass {
         if n < 2 {
             return;
         }
-        let pad = self.pad_len(fps, n);
-        let (first, last) = (x[0], x[n - 1]);
+        let pad = self.pad_len(fps);
+        // Remove the straight line through the end values; it passes the filter unchanged.
+        let (first, slope) = (x[0], (x[n - 1] - x[0]) / (n - 1) as f64);
+        let line = |i: usize| first + slope * i as f64;
+        for (i, v) in x.iter_mut().enumerate() {
+            *v -= line(i);
+        }
         buf.clear();
-        buf.extend((1..=pad).rev().map(|j| 2.0 * first - x[j]));
+        buf.extend(odd_extension(x.iter().copied(), pad).into_iter().rev());
         buf.extend_from_slice(x);
-        buf.extend((1..=pad).map(|j| 2.0 * last - x[n - 1 - j]));
+        buf.extend(odd_extension(x.iter().rev().copied(), pad));
         for s in sections {
             s.run(buf);
         }
@@ -234,6 +244,29 @@ impl LowPass {
             s.run(buf);
         }
         buf.reverse();
-        x.copy_from_slice(&buf[pad..pad + n]);
+        for (i, (v, &r)) in x.iter_mut().zip(&buf[pad..pad + n]).enumerate() {
+            *v = line(i) + r;
+        }
     }
+}
+
+/// The `pad` values before the start of `x` (nearest first) by odd reflection about `x[0]`:
+/// `x₋ⱼ = 2·x₀ − xⱼ`. When `x` is shorter than `pad + 1`, the reflected signal is reflected
+/// again about its new first value, and so on, so any track of 2 or more samples gets a full
+/// pad (a ramp extends as the same ramp however short it is).
+fn odd_extension(x: impl Iterator<Item = f64>, pad: usize) -> Vec<f64> {
+    // `ext` runs outwards from the edge: ext[0] = x₀, ext[j] = the value j steps inside.
+    let mut ext: Vec<f64> = x.collect();
+    debug_assert!(ext.len() >= 2);
+    let mut added = 0;
+    while added < pad {
+        let m = (pad - added).min(ext.len() - 1);
+        let pivot = ext[0];
+        let mut grown: Vec<f64> = (1..=m).rev().map(|j| 2.0 * pivot - ext[j]).collect();
+        grown.extend_from_slice(&ext);
+        ext = grown;
+        added += m;
+    }
+    // ext[..pad] is outermost first; return nearest first.
+    ext[..pad].iter().rev().copied().collect()
 }
