@@ -38,7 +38,8 @@ pub struct WordSegment {
     pub end: f64,
 }
 
-/// Why a list of segments is not a valid alignment. Indices are 0-based segment indices.
+/// Why a list of segments is not a valid alignment. The `index` fields are 0-based; messages
+/// count segments from 1, as people do.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum AlignmentError {
@@ -46,7 +47,7 @@ pub enum AlignmentError {
     #[error("alignment has no segments")]
     Empty,
     /// A time is NaN or infinite.
-    #[error("segment {index} ({phoneme}): time {value} is not finite")]
+    #[error("segment {} ({phoneme}): time {value} is not finite", index + 1)]
     NonFinite {
         /// Segment index.
         index: usize,
@@ -56,7 +57,7 @@ pub enum AlignmentError {
         value: f64,
     },
     /// A time is below zero.
-    #[error("segment {index} ({phoneme}): time {value} is negative")]
+    #[error("segment {} ({phoneme}): time {value} is negative", index + 1)]
     Negative {
         /// Segment index.
         index: usize,
@@ -66,7 +67,7 @@ pub enum AlignmentError {
         value: f64,
     },
     /// `end <= start`.
-    #[error("segment {index} ({phoneme}): end {end} is not after start {start}")]
+    #[error("segment {} ({phoneme}): end {end} is not after start {start}", index + 1)]
     NotIncreasing {
         /// Segment index.
         index: usize,
@@ -79,7 +80,8 @@ pub enum AlignmentError {
     },
     /// The segment starts before the previous one ended.
     #[error(
-        "segment {index} ({phoneme}) starts at {start}, before the previous segment ends at {previous_end} (overlapping or unsorted)"
+        "segment {} ({phoneme}) starts at {start}, before the previous segment ends at {previous_end} (overlapping or unsorted)",
+        index + 1
     )]
     Overlap {
         /// Segment index.
@@ -93,7 +95,8 @@ pub enum AlignmentError {
     },
     /// There is a gap between this segment and the previous one.
     #[error(
-        "segment {index} ({phoneme}) starts at {start}, leaving a gap after the previous segment ends at {previous_end}"
+        "segment {} ({phoneme}) starts at {start}, leaving a gap after the previous segment ends at {previous_end}",
+        index + 1
     )]
     Gap {
         /// Segment index.

@@ -48,7 +48,7 @@ fn invalid_alignments_are_rejected_with_the_segment_index() {
     let gap = Alignment::new(vec![seg(Phoneme::B, 0.0, 0.1), seg(Phoneme::AA, 0.2, 0.3)]);
     let err = gap.unwrap_err();
     assert!(matches!(err, E::Gap { index: 1, .. }));
-    assert!(err.to_string().contains("segment 1 (AA)"), "{err}");
+    assert!(err.to_string().contains("segment 2 (AA)"), "messages count from 1: {err}");
 }
 
 #[test]
