@@ -1,3 +1,4 @@
 //! Integration tests of triseme-synthetic.
 
+mod corpus;
 mod star;
