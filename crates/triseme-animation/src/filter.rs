@@ -270,3 +270,19 @@ fn odd_extension(x: impl Iterator<Item = f64>, pad: usize) -> Vec<f64> {
     // ext[..pad] is outermost first; return nearest first.
     ext[..pad].iter().rev().copied().collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::odd_extension;
+
+    #[test]
+    fn odd_extension_reflects_about_the_edge_and_again_when_short() {
+        // Nearest first: x₋₁ = 2·x₀ − x₁, ...
+        assert_eq!(odd_extension([1.0, 2.0, 4.0, 7.0].into_iter(), 3), vec![0.0, -2.0, -5.0]);
+        // A line of two samples extends as the same line however far.
+        assert_eq!(odd_extension([0.0, 1.0].into_iter(), 5), vec![-1.0, -2.0, -3.0, -4.0, -5.0]);
+        // [0, 1, 0]: −1, 0, then reflected about x₋₂ = 0: 1, 0.
+        assert_eq!(odd_extension([0.0, 1.0, 0.0].into_iter(), 4), vec![-1.0, 0.0, 1.0, 0.0]);
+        assert_eq!(odd_extension([3.0, 1.0].into_iter(), 0), Vec::<f64>::new());
+    }
+}
