@@ -75,6 +75,12 @@ pub trait LinearBasis {
     fn project(&self, x: &[f64]) -> Vec<f64>;
     /// The shape vector with coefficients `coefficients`.
     fn reconstruct(&self, coefficients: &[f64]) -> Vec<f64>;
+
+    /// `(coefficients, vector length)` when the basis knows them, so callers can check
+    /// shapes before projecting or reconstructing.
+    fn dims(&self) -> Option<(usize, usize)> {
+        None
+    }
 }
 
 /// A fitted embedding: coordinates of its training points, and a map for new points.
