@@ -1,5 +1,5 @@
 //! Benchmarks on the 42-utterance GRID fixture (3,136 valid frames): fitting the region PCA
-//! (lower face, 633-D → 50) on every 10th frame, the lip PCA (27-D → 8) on all frames, and
+//! (211-point lower face, 633-D → 50) on every 10th frame, the lip PCA (27-D → 8) on all frames, and
 //! streaming projection of the whole corpus.
 //!
 //! The frames are not head-aligned here (this crate does not depend on the registration
@@ -12,16 +12,9 @@ use triseme_pca::{Pca, PcaParams};
 #[path = "../tests/it/npy.rs"]
 mod npy;
 
-const LIPS9: &[usize] = &[61, 291, 37, 267, 84, 314, 13, 14, 17];
-
-/// Every landmark below the nose tip in the first frame (image y grows downwards), a stand-in
-/// for the 211-point lower-face region of the same size.
-fn lower_face(frame: &[f32]) -> Vec<usize> {
-    let nose_y = frame[3 + 1];
-    let mut below: Vec<usize> = (0..frame.len() / 3).filter(|&i| frame[3 * i + 1] > nose_y).collect();
-    below.truncate(211);
-    below
-}
+#[path = "../tests/it/regions.rs"]
+mod regions;
+use regions::{LIPS9, LOWER_FACE};
 
 fn rows(indices: &[usize]) -> Vec<Vec<f64>> {
     let dir = npy::fixture_dir();
@@ -37,10 +30,7 @@ fn rows(indices: &[usize]) -> Vec<Vec<f64>> {
 }
 
 fn benches(c: &mut Criterion) {
-    let dir = npy::fixture_dir();
-    let first = npy::load(&dir, &npy::utterances(&dir)[0]);
-    let region = lower_face(first.frame(0));
-    let face = rows(&region);
+    let face = rows(LOWER_FACE);
     let lips = rows(LIPS9);
     let mut group = c.benchmark_group(format!("pca/fixture-{}-frames", face.len()));
     group.sample_size(20);
