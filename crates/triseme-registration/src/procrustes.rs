@@ -232,6 +232,24 @@ mod tests {
         check_svd([[1e-8, 0.0, 0.0], [0.0, 3e4, 0.0], [0.0, 0.0, 2.0]]);
     }
 
+    proptest::proptest! {
+        /// Random matrices, including nearly rank-deficient ones (a column replaced by a
+        /// multiple of another plus a tiny perturbation).
+        #[test]
+        fn svd_reconstructs_random_matrices(
+            entries in proptest::array::uniform9(-1e3f64..1e3),
+            collapse in proptest::option::of((0usize..3, 0usize..3, -2.0f64..2.0, -1e-9f64..1e-9)),
+        ) {
+            let mut a = [[entries[0], entries[1], entries[2]], [entries[3], entries[4], entries[5]], [entries[6], entries[7], entries[8]]];
+            if let Some((from, to, f, eps)) = collapse {
+                for row in a.iter_mut() {
+                    row[to] = f * row[from] + eps;
+                }
+            }
+            check_svd(a);
+        }
+    }
+
     #[test]
     fn invert_undoes_a_pose() {
         let c = 0.6f64;
