@@ -60,10 +60,10 @@ pub struct StarConfig {
 }
 
 impl StarConfig {
-    /// The default configuration with `n` samples: 8-D, 5 branches, noise 0.03, 40 Hz,
+    /// The default configuration with `n` samples: 8-D, 5 branches, noise 0.01, 40 Hz,
     /// rare-branch weight 0.04.
     pub fn new(n: usize, seed: u64) -> StarConfig {
-        StarConfig { n, dim: 8, branches: 5, noise: 0.03, seed, fps: 40.0, rare_weight: 0.04 }
+        StarConfig { n, dim: 8, branches: 5, noise: 0.01, seed, fps: 40.0, rare_weight: 0.04 }
     }
 
     fn validate(&self) -> Result<(), StarError> {

@@ -1,0 +1,37 @@
+//! Probe: one LLE fit on the star set with timing and diagnostics; `cmp` compares the exact
+//! direct solve with the subset route on the same points.
+//!
+//! `cargo run --release -p triseme-lle --example lle_probe -- N [noise] [auto|direct|subset|cmp] [subset_points]`
+use std::time::Instant;
+use triseme_core::{Embedded, Embedding};
+use triseme_lle::{EigenSolver, LleParams, compare};
+use triseme_synthetic::star::{self, StarConfig};
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let n: usize = args.get(1).map_or(17_000, |s| s.parse().expect("N"));
+    let noise: f64 = args.get(2).map_or(0.01, |s| s.parse().expect("noise"));
+    let mode = args.get(3).map_or("auto", String::as_str);
+    let subset_points: usize = args.get(4).map_or(20_000, |s| s.parse().expect("subset points"));
+    let mut cfg = StarConfig::new(n, 42);
+    cfg.noise = noise;
+    let pts = star::points(&cfg).expect("config");
+    let run = |solver| {
+        let t = Instant::now();
+        let lle = LleParams { solver, subset_points, ..LleParams::default() }.validate().expect("params");
+        let fit = lle.fit(&pts).unwrap_or_else(|e| panic!("N={n}: {e}"));
+        println!("n={n} {solver:?} total {:.3}s report {:?}", t.elapsed().as_secs_f64(), fit.report());
+        fit
+    };
+    match mode {
+        "cmp" => {
+            let a = run(EigenSolver::Direct);
+            let b = run(EigenSolver::Subset);
+            let c = compare::principal_cosines(a.coordinates(), b.coordinates()).expect("angles");
+            println!("cosines direct vs subset: {c:?}");
+        }
+        "direct" => drop(run(EigenSolver::Direct)),
+        "subset" => drop(run(EigenSolver::Subset)),
+        _ => drop(run(EigenSolver::Auto)),
+    }
+}

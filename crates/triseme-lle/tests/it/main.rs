@@ -1,0 +1,5 @@
+//! Integration tests of triseme-lle.
+
+mod agreement;
+mod cases;
+mod npy;
