@@ -25,7 +25,10 @@ use triseme_core::{ConcatenationCost, JoinPoint};
 pub struct NegativeCosine;
 
 /// `cos` of the angle between `a` and `b`, 0 when either is the zero vector.
-fn cosine(a: &[f64], b: &[f64]) -> f64 {
+///
+/// The three sums run strictly left to right: [`crate::lattice`]'s bulk kernel for this cost
+/// reproduces exactly these operations, so both give the same bits.
+pub(crate) fn cosine(a: &[f64], b: &[f64]) -> f64 {
     assert_eq!(a.len(), b.len(), "tangents of different dimension");
     let (mut ab, mut aa, mut bb) = (0.0, 0.0, 0.0);
     for (&x, &y) in a.iter().zip(b) {
@@ -36,7 +39,11 @@ fn cosine(a: &[f64], b: &[f64]) -> f64 {
     if aa == 0.0 || bb == 0.0 {
         return 0.0;
     }
-    let c = ab / (aa.sqrt() * bb.sqrt());
+    clamp_cos(ab / (aa.sqrt() * bb.sqrt()))
+}
+
+/// Clamps rounding into `[−1, 1]`, keeping NaN.
+pub(crate) fn clamp_cos(c: f64) -> f64 {
     if c.is_nan() { c } else { c.clamp(-1.0, 1.0) }
 }
 

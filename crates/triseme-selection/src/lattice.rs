@@ -61,7 +61,10 @@ use std::num::NonZeroUsize;
 use serde::{Deserialize, Serialize};
 use triseme_core::{ConcatenationCost, JoinPoint};
 
+#[cfg(doc)]
+use crate::NegativeCosine;
 use crate::SelectionError;
+use crate::concat::clamp_cos;
 
 /// One node of the lattice: a candidate's substitution cost and its join point.
 #[derive(Debug, Clone, Copy)]
@@ -119,8 +122,8 @@ pub(crate) fn margin(x: f64, r: f64) -> f64 {
     1e-9 * (1.0 + x.abs() + r)
 }
 
-/// The exact minimum-cost path through `slots` (see the [module docs](crate::lattice)). An empty
-/// lattice gives an empty path of cost 0.
+/// The exact minimum-cost path through `slots` (see the [module docs](crate::lattice)), calling
+/// `cost` once per pair it needs. An empty lattice gives an empty path of cost 0.
 ///
 /// Errors: a slot without candidates, a non-finite θ, a non-finite φ, a declared range that is
 /// negative or not finite, φ values spanning more than the declared range (only checked when
@@ -130,11 +133,40 @@ pub fn shortest_path<C: ConcatenationCost + ?Sized>(
     cost: &C,
     options: &SearchOptions,
 ) -> Result<Path, SelectionError> {
-    let n = slots.len();
-    let mut stats = SearchStats::default();
-    if n == 0 {
-        return Ok(Path { choice: vec![], theta: vec![], phi: vec![], total: 0.0, stats });
-    }
+    validate(slots)?;
+    let range = match (options.prune, cost.range()) {
+        (false, _) | (true, None) => None,
+        (true, Some(r)) if r.is_finite() && r >= 0.0 => Some(r),
+        (true, Some(value)) => return Err(SelectionError::InvalidRange { value }),
+    };
+    let mut joiner =
+        PairJoiner { cost, range, order: Vec::new(), phi_min: f64::INFINITY, phi_max: f64::NEG_INFINITY };
+    search(slots, options, range, &mut joiner)
+}
+
+/// [`shortest_path`] for [`NegativeCosine`], evaluated in bulk: returns exactly (bit for bit) what
+/// `shortest_path(slots, &NegativeCosine, options)` returns, usually with far fewer full
+/// tangent products.
+///
+/// **Kernel.** For a node `j` and the predecessors `k` kept by Lemma 1, the dot products over
+/// the first `H = 8` coefficients are computed together (vectorised across `k`). With `aₖ`, `b`
+/// the two tangents, the rest of the dot product is at most `‖aₖ,tail‖ · ‖b_tail‖`
+/// (Cauchy–Schwarz), so `cos αₖ ≤ uₖ = (headₖ + ‖aₖ,tail‖ ‖b_tail‖) / (‖aₖ‖ ‖b‖)` and
+/// `D[k] + φ(k, j) ≥ D[k] − clamp(uₖ)`. The predecessor with the smallest bound is evaluated
+/// fully first; every other one is evaluated only if its bound is within the margin of the best
+/// value found so far, and otherwise provably loses. A full evaluation continues the same
+/// left-to-right sums as [`NegativeCosine`]'s, so φ has the same bits.
+pub fn shortest_path_negative_cosine(
+    slots: &[Vec<Node<'_>>],
+    options: &SearchOptions,
+) -> Result<Path, SelectionError> {
+    validate(slots)?;
+    let range = options.prune.then_some(2.0);
+    let mut joiner = CosineJoiner::default();
+    search(slots, options, range, &mut joiner)
+}
+
+fn validate(slots: &[Vec<Node<'_>>]) -> Result<(), SelectionError> {
     for (slot, nodes) in slots.iter().enumerate() {
         if nodes.is_empty() {
             return Err(SelectionError::EmptySlot { slot });
@@ -142,14 +174,43 @@ pub fn shortest_path<C: ConcatenationCost + ?Sized>(
         if let Some(candidate) = nodes.iter().position(|c| !c.theta.is_finite()) {
             return Err(SelectionError::NonFiniteTheta { slot, candidate, value: nodes[candidate].theta });
         }
-        stats.candidates += nodes.len();
     }
-    let range = match (options.prune, cost.range()) {
-        (false, _) | (true, None) => None,
-        (true, Some(r)) if r.is_finite() && r >= 0.0 => Some(r),
-        (true, Some(value)) => return Err(SelectionError::InvalidRange { value }),
-    };
+    Ok(())
+}
 
+/// What the driver asks of a concatenation cost: the best predecessor of one node.
+trait Joiner {
+    /// Called once per slot `i ≥ 1` with the previous slot's kept predecessors (positions into
+    /// its active list, ascending) and their `D`.
+    fn begin(&mut self, prev: &[Node<'_>], prev_active: &[usize], preds: &[usize], prev_d: &[f64]);
+
+    /// `(D[k] + φ(k, j) minimal, its position p, its φ)`, ties to the lowest position.
+    #[allow(clippy::too_many_arguments)]
+    fn best(
+        &mut self,
+        slot: usize,
+        prev: &[Node<'_>],
+        prev_active: &[usize],
+        preds: &[usize],
+        prev_d: &[f64],
+        to: &Node<'_>,
+        j: usize,
+        stats: &mut SearchStats,
+    ) -> Result<(f64, usize, f64), SelectionError>;
+}
+
+/// The driver: active lists (cap, Lemma 2), Lemma 1 per slot, back pointers.
+fn search<J: Joiner>(
+    slots: &[Vec<Node<'_>>],
+    options: &SearchOptions,
+    range: Option<f64>,
+    joiner: &mut J,
+) -> Result<Path, SelectionError> {
+    let n = slots.len();
+    let mut stats = SearchStats { candidates: slots.iter().map(Vec::len).sum(), ..SearchStats::default() };
+    if n == 0 {
+        return Ok(Path { choice: vec![], theta: vec![], phi: vec![], total: 0.0, stats });
+    }
     // The candidates of each slot that take part, ascending indices.
     let active: Vec<Vec<usize>> =
         slots.iter().map(|nodes| keep(nodes, options.max_candidates, range)).collect();
@@ -162,61 +223,33 @@ pub fn shortest_path<C: ConcatenationCost + ?Sized>(
     d.push(active[0].iter().map(|&j| slots[0][j].theta).collect());
     back.push(vec![usize::MAX; active[0].len()]);
     phi_in.push(vec![0.0; active[0].len()]);
-    let (mut phi_min, mut phi_max) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut preds: Vec<usize> = Vec::new();
 
     for i in 1..n {
         let prev_d = &d[i - 1];
-        let prev_active = &active[i - 1];
-        // Predecessors, visited in ascending (D, index) when pruning, in index order otherwise.
-        let mut preds: Vec<usize> = (0..prev_d.len()).collect();
+        preds.clear();
+        preds.extend(0..prev_d.len());
         if let Some(r) = range {
+            // Lemma 1.
             let best = prev_d.iter().copied().fold(f64::INFINITY, f64::min);
             let limit = best + r + margin(best, r);
             preds.retain(|&p| prev_d[p] <= limit);
-            preds.sort_unstable_by(|&a, &b| prev_d[a].total_cmp(&prev_d[b]).then(a.cmp(&b)));
         }
+        joiner.begin(&slots[i - 1], &active[i - 1], &preds, prev_d);
         let mut di = Vec::with_capacity(active[i].len());
         let mut bi = Vec::with_capacity(active[i].len());
         let mut pi = Vec::with_capacity(active[i].len());
         for &j in &active[i] {
-            let to = slots[i][j].join;
-            let (mut best, mut best_p, mut best_phi) = (f64::INFINITY, usize::MAX, 0.0);
-            for &p in &preds {
-                if let Some(r) = range
-                    && phi_max.is_finite()
-                    && prev_d[p] + (phi_max - r) > best + margin(best, r)
-                {
-                    break;
-                }
-                let k = prev_active[p];
-                let phi = cost.cost(slots[i - 1][k].join, to);
-                stats.evaluations += 1;
-                if !phi.is_finite() {
-                    return Err(SelectionError::NonFiniteConcatenation {
-                        slot: i - 1,
-                        from: k,
-                        to: j,
-                        value: phi,
-                    });
-                }
-                phi_min = phi_min.min(phi);
-                phi_max = phi_max.max(phi);
-                if let Some(r) = range
-                    && phi_max - phi_min > r + margin(0.0, r)
-                {
-                    return Err(SelectionError::RangeExceeded {
-                        range: r,
-                        min: phi_min,
-                        max: phi_max,
-                        slot: i - 1,
-                    });
-                }
-                let value = prev_d[p] + phi;
-                // `p` indexes the previous active list, which is ascending in candidate index.
-                if value < best || (value == best && p < best_p) {
-                    (best, best_p, best_phi) = (value, p, phi);
-                }
-            }
+            let (best, best_p, best_phi) = joiner.best(
+                i - 1,
+                &slots[i - 1],
+                &active[i - 1],
+                &preds,
+                prev_d,
+                &slots[i][j],
+                j,
+                &mut stats,
+            )?;
             let total = best + slots[i][j].theta;
             if !total.is_finite() {
                 return Err(SelectionError::CostOverflow { slot: i, value: total });
@@ -250,6 +283,216 @@ pub fn shortest_path<C: ConcatenationCost + ?Sized>(
     }
     let theta = choice.iter().enumerate().map(|(i, &j)| slots[i][j].theta).collect();
     Ok(Path { choice, theta, phi, total, stats })
+}
+
+/// Any [`ConcatenationCost`], pair by pair, predecessors in ascending `D` with Lemma 3's exit.
+struct PairJoiner<'c, C: ?Sized> {
+    cost: &'c C,
+    range: Option<f64>,
+    /// `preds` sorted by (D, position) when pruning, else as given.
+    order: Vec<usize>,
+    phi_min: f64,
+    phi_max: f64,
+}
+
+impl<C: ConcatenationCost + ?Sized> Joiner for PairJoiner<'_, C> {
+    fn begin(&mut self, _prev: &[Node<'_>], _prev_active: &[usize], preds: &[usize], prev_d: &[f64]) {
+        self.order.clear();
+        self.order.extend_from_slice(preds);
+        if self.range.is_some() {
+            self.order.sort_unstable_by(|&a, &b| prev_d[a].total_cmp(&prev_d[b]).then(a.cmp(&b)));
+        }
+    }
+
+    fn best(
+        &mut self,
+        slot: usize,
+        prev: &[Node<'_>],
+        prev_active: &[usize],
+        _preds: &[usize],
+        prev_d: &[f64],
+        to: &Node<'_>,
+        j: usize,
+        stats: &mut SearchStats,
+    ) -> Result<(f64, usize, f64), SelectionError> {
+        let (mut best, mut best_p, mut best_phi) = (f64::INFINITY, usize::MAX, 0.0);
+        for &p in &self.order {
+            if let Some(r) = self.range
+                && self.phi_max.is_finite()
+                && prev_d[p] + (self.phi_max - r) > best + margin(best, r)
+            {
+                // Lemma 3.
+                break;
+            }
+            let k = prev_active[p];
+            let phi = self.cost.cost(prev[k].join, to.join);
+            stats.evaluations += 1;
+            if !phi.is_finite() {
+                return Err(SelectionError::NonFiniteConcatenation { slot, from: k, to: j, value: phi });
+            }
+            self.phi_min = self.phi_min.min(phi);
+            self.phi_max = self.phi_max.max(phi);
+            if let Some(r) = self.range
+                && self.phi_max - self.phi_min > r + margin(0.0, r)
+            {
+                return Err(SelectionError::RangeExceeded {
+                    range: r,
+                    min: self.phi_min,
+                    max: self.phi_max,
+                    slot,
+                });
+            }
+            let value = prev_d[p] + phi;
+            // `p` indexes the previous active list, which is ascending in candidate index.
+            if value < best || (value == best && p < best_p) {
+                (best, best_p, best_phi) = (value, p, phi);
+            }
+        }
+        Ok((best, best_p, best_phi))
+    }
+}
+
+/// Coefficients in the bulk kernel's head (see [`shortest_path_negative_cosine`]).
+const HEAD: usize = 8;
+
+/// The bulk kernel of [`shortest_path_negative_cosine`]. Buffers are reused across slots.
+#[derive(Default)]
+struct CosineJoiner {
+    dim: usize,
+    head: usize,
+    /// `head × n`, coefficient-major: the predecessors' first coefficients.
+    head_t: Vec<f64>,
+    /// Per predecessor: `D`, `√(Σ a²)` with the sum left to right as in [`NegativeCosine`], its
+    /// reciprocal (0 for a zero tangent), and the norm of the tail beyond the head (0 likewise).
+    d: Vec<f64>,
+    norm: Vec<f64>,
+    inv_norm: Vec<f64>,
+    tail: Vec<f64>,
+    /// Per predecessor, for the current node: the head's dot product, then the bound.
+    dot: Vec<f64>,
+    bound: Vec<f64>,
+}
+
+impl Joiner for CosineJoiner {
+    fn begin(&mut self, prev: &[Node<'_>], prev_active: &[usize], preds: &[usize], prev_d: &[f64]) {
+        let n = preds.len();
+        self.dim = prev[prev_active[preds[0]]].join.tangent.len();
+        self.head = HEAD.min(self.dim);
+        self.head_t.clear();
+        self.head_t.resize(self.head * n, 0.0);
+        for v in [&mut self.d, &mut self.norm, &mut self.inv_norm, &mut self.tail] {
+            v.clear();
+        }
+        for (q, &p) in preds.iter().enumerate() {
+            let a = prev[prev_active[p]].join.tangent;
+            assert_eq!(a.len(), self.dim, "tangents of different dimension");
+            for (c, &x) in a[..self.head].iter().enumerate() {
+                self.head_t[c * n + q] = x;
+            }
+            let mut aa = 0.0;
+            for &x in a {
+                aa += x * x;
+            }
+            let tail2: f64 = a[self.head..].iter().map(|x| x * x).sum();
+            let zero = aa == 0.0;
+            self.d.push(prev_d[p]);
+            self.norm.push(aa.sqrt());
+            self.inv_norm.push(if zero { 0.0 } else { 1.0 / aa.sqrt() });
+            self.tail.push(if zero { 0.0 } else { tail2.sqrt() });
+        }
+        self.dot.resize(n, 0.0);
+        self.bound.resize(n, 0.0);
+    }
+
+    fn best(
+        &mut self,
+        slot: usize,
+        prev: &[Node<'_>],
+        prev_active: &[usize],
+        preds: &[usize],
+        _prev_d: &[f64],
+        to: &Node<'_>,
+        j: usize,
+        stats: &mut SearchStats,
+    ) -> Result<(f64, usize, f64), SelectionError> {
+        let n = preds.len();
+        let b = to.join.tangent;
+        assert_eq!(b.len(), self.dim, "tangents of different dimension");
+        let mut bb = 0.0;
+        for &y in b {
+            bb += y * y;
+        }
+        let d = &self.d[..n];
+        if bb == 0.0 {
+            // φ = −0 for every predecessor: the lowest D wins, ties to the lowest position.
+            let mut q_best = 0;
+            for q in 1..n {
+                if d[q] + -0.0 < d[q_best] + -0.0 {
+                    q_best = q;
+                }
+            }
+            return Ok((d[q_best] + -0.0, preds[q_best], -0.0));
+        }
+        let norm_b = bb.sqrt();
+        let inv_b = 1.0 / norm_b;
+        let tail_b = b[self.head..].iter().map(|y| y * y).sum::<f64>().sqrt();
+        // Head dot products, vectorised across predecessors, each summed left to right.
+        let dot = &mut self.dot[..n];
+        dot.fill(0.0);
+        for (c, &y) in b[..self.head].iter().enumerate() {
+            for (o, &x) in dot.iter_mut().zip(&self.head_t[c * n..(c + 1) * n]) {
+                *o += x * y;
+            }
+        }
+        // Lower bounds of D[k] + φ(k, j) (a zero tangent gets D exactly, a NaN one NaN, which is
+        // never pruned, so its error surfaces). The smallest is evaluated first.
+        let bound = &mut self.bound[..n];
+        for q in 0..n {
+            bound[q] = d[q] - (dot[q] + self.tail[q] * tail_b) * (self.inv_norm[q] * inv_b);
+        }
+        let mut first = 0;
+        for q in 1..n {
+            if bound[q] < bound[first] {
+                first = q;
+            }
+        }
+        let (norm, inv_norm) = (&self.norm, &self.inv_norm);
+        let head = self.head;
+        let mut exact = |q: usize| -> Result<f64, SelectionError> {
+            stats.evaluations += 1;
+            let phi = if inv_norm[q] == 0.0 && norm[q] == 0.0 {
+                -0.0
+            } else {
+                let a = prev[prev_active[preds[q]]].join.tangent;
+                let mut ab = dot[q];
+                for (&x, &y) in a[head..].iter().zip(&b[head..]) {
+                    ab += x * y;
+                }
+                -clamp_cos(ab / (norm[q] * norm_b))
+            };
+            if phi.is_finite() {
+                Ok(phi)
+            } else {
+                let k = prev_active[preds[q]];
+                Err(SelectionError::NonFiniteConcatenation { slot, from: k, to: j, value: phi })
+            }
+        };
+        let phi = exact(first)?;
+        let (mut best, mut best_q, mut best_phi) = (d[first] + phi, first, phi);
+        let mut limit = best + margin(best, 2.0);
+        for q in 0..n {
+            if q == first || bound[q] > limit {
+                continue;
+            }
+            let phi = exact(q)?;
+            let value = d[q] + phi;
+            if value < best || (value == best && q < best_q) {
+                (best, best_q, best_phi) = (value, q, phi);
+                limit = best + margin(best, 2.0);
+            }
+        }
+        Ok((best, preds[best_q], best_phi))
+    }
 }
 
 /// The candidates of one slot that the search considers, ascending: after the cap (the `K`

@@ -13,8 +13,9 @@
 //!   found through the index, with a fallback ladder ([`Tier`]) that never returns an empty list.
 //! * [`NegativeCosine`] (the paper's `φ = −cos α`, α defined precisely there) and
 //!   [`CosineWithDistance`], behind core's [`triseme_core::ConcatenationCost`].
-//! * [`shortest_path`]: exact minimum of `Σ θ + Σ φ`, with exact pruning proved in [`lattice`];
-//!   [`Selector`] ties it all together.
+//! * [`shortest_path`]: exact minimum of `Σ θ + Σ φ`, with exact pruning proved in [`lattice`],
+//!   and [`shortest_path_negative_cosine`], the same search with a bulk kernel for the default
+//!   cost; [`Selector`] ties it all together.
 //!
 //! Design choice: selection is a pure function of plain data. Rules arrive as
 //! `&dyn SubstitutionRule` and costs as `&dyn ConcatenationCost`; this crate knows nothing
@@ -36,5 +37,5 @@ pub use concat::{CosineWithDistance, NegativeCosine};
 pub use db::{EntryId, PhoneSpans, TriphoneDb, TriphoneEntry, UtteranceId, UtteranceTrack};
 pub use error::SelectionError;
 pub use index::TriphoneIndex;
-pub use lattice::{Node, Path, SearchOptions, SearchStats, shortest_path};
+pub use lattice::{Node, Path, SearchOptions, SearchStats, shortest_path, shortest_path_negative_cosine};
 pub use select::{SelectOptions, SelectedSlot, Selection, Selector};

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use triseme_core::{Alignment, ConcatenationCost, Phoneme, SubstitutionRule, Triphone};
 
 use crate::candidates::candidates_within;
-use crate::lattice::{Node, SearchOptions, SearchStats, shortest_path};
+use crate::lattice::{Node, SearchOptions, SearchStats, shortest_path, shortest_path_negative_cosine};
 use crate::{Candidate, CandidateOptions, CostTable, SelectionError, TriphoneDb};
 
 /// Options of a [`Selector`].
@@ -45,7 +45,9 @@ pub struct Selection {
 }
 
 /// Picks the optimal candidate sequence for target triphones from a database, under a
-/// substitution rule and a concatenation cost.
+/// substitution rule and a concatenation cost: the paper's [`crate::NegativeCosine`] by default
+/// (searched with the bulk kernel of [`shortest_path_negative_cosine`]), any other
+/// [`ConcatenationCost`] through [`Selector::with_cost`].
 ///
 /// Cheap to create from a prebuilt [`CostTable`] ([`Selector::with_table`]); the facade keeps one
 /// table per (model, rule) and makes a selector per synthesis.
@@ -53,7 +55,8 @@ pub struct Selector<'a> {
     db: &'a TriphoneDb,
     rule: &'a dyn SubstitutionRule,
     table: Cow<'a, CostTable>,
-    cost: &'a dyn ConcatenationCost,
+    /// `None`: [`crate::NegativeCosine`] through its bulk kernel.
+    cost: Option<&'a dyn ConcatenationCost>,
     options: SelectOptions,
 }
 
@@ -61,33 +64,36 @@ impl std::fmt::Debug for Selector<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Selector")
             .field("entries", &self.db.len())
-            .field("range", &self.cost.range())
+            .field("range", &self.cost.map_or(Some(2.0), |c| c.range()))
             .field("options", &self.options)
             .finish_non_exhaustive()
     }
 }
 
 impl<'a> Selector<'a> {
-    /// A selector that builds its own cost table for `rule` (one rule call per pair of
-    /// inventory phoneme and database phoneme).
-    pub fn new(
-        db: &'a TriphoneDb,
-        rule: &'a dyn SubstitutionRule,
-        cost: &'a dyn ConcatenationCost,
-    ) -> Result<Selector<'a>, SelectionError> {
+    /// A selector with the paper's cost that builds its own cost table for `rule` (one rule
+    /// call per pair of inventory phoneme and database phoneme).
+    pub fn new(db: &'a TriphoneDb, rule: &'a dyn SubstitutionRule) -> Result<Selector<'a>, SelectionError> {
         let table = CostTable::new(db, rule)?;
-        Ok(Selector { db, rule, table: Cow::Owned(table), cost, options: SelectOptions::default() })
+        Ok(Selector { db, rule, table: Cow::Owned(table), cost: None, options: SelectOptions::default() })
     }
 
-    /// A selector over a table built by [`CostTable::new`] for `db` and `rule`.
+    /// A selector with the paper's cost over a table built by [`CostTable::new`] for `db` and
+    /// `rule`.
     pub fn with_table(
         db: &'a TriphoneDb,
         rule: &'a dyn SubstitutionRule,
         table: &'a CostTable,
-        cost: &'a dyn ConcatenationCost,
     ) -> Result<Selector<'a>, SelectionError> {
         table.check(db)?;
-        Ok(Selector { db, rule, table: Cow::Borrowed(table), cost, options: SelectOptions::default() })
+        Ok(Selector { db, rule, table: Cow::Borrowed(table), cost: None, options: SelectOptions::default() })
+    }
+
+    /// Uses `cost` instead of the default, evaluated pair by pair with [`shortest_path`]
+    /// (passing `&NegativeCosine` here gives the same result as the default, more slowly).
+    pub fn with_cost(mut self, cost: &'a dyn ConcatenationCost) -> Selector<'a> {
+        self.cost = Some(cost);
+        self
     }
 
     /// Replaces the options, validating them.
@@ -114,7 +120,8 @@ impl<'a> Selector<'a> {
     /// window of Lemma 2 ([`crate::lattice`]) before any entry is copied; the list is sorted by
     /// θ, so the cut is a prefix and indices agree with [`Selector::candidates`].
     pub fn select(&self, targets: &[Triphone]) -> Result<Selection, SelectionError> {
-        let window = match (self.options.search.prune, self.cost.range()) {
+        let range = self.cost.map_or(Some(2.0), |c| c.range());
+        let window = match (self.options.search.prune, range) {
             (true, Some(r)) if r.is_finite() && r >= 0.0 => Some(2.0 * r),
             _ => None,
         };
@@ -128,7 +135,10 @@ impl<'a> Selector<'a> {
                 list.iter().map(|c| Node { theta: c.theta, join: self.db.join_point(c.unit) }).collect()
             })
             .collect();
-        let path = shortest_path(&slots, self.cost, &self.options.search)?;
+        let path = match self.cost {
+            None => shortest_path_negative_cosine(&slots, &self.options.search)?,
+            Some(cost) => shortest_path(&slots, cost, &self.options.search)?,
+        };
         let slots = targets
             .iter()
             .zip(&lists)

@@ -8,6 +8,7 @@ use rand_chacha::ChaCha8Rng;
 use triseme_core::{ConcatenationCost, JoinPoint};
 use triseme_selection::{
     CosineWithDistance, NegativeCosine, Node, Path, SearchOptions, SelectionError, shortest_path,
+    shortest_path_negative_cosine,
 };
 
 /// One candidate of a test lattice: θ, position, tangent.
@@ -69,14 +70,30 @@ fn search(lattice: &[Vec<Cand>], cost: &dyn ConcatenationCost, prune: bool) -> P
     shortest_path(&nodes(lattice), cost, &SearchOptions { prune, max_candidates: None }).expect("search")
 }
 
+fn kernel(lattice: &[Vec<Cand>], prune: bool) -> Path {
+    shortest_path_negative_cosine(&nodes(lattice), &SearchOptions { prune, max_candidates: None })
+        .expect("kernel")
+}
+
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
+/// The pairwise search, pruned and not, and (when `bulk`, for `NegativeCosine` only) the bulk
+/// kernel, pruned and not, all equal brute force bit for bit.
 fn check_against_brute_force(
     lattice: &[Vec<Cand>],
     cost: &dyn ConcatenationCost,
+    bulk: bool,
 ) -> Result<(), TestCaseError> {
     let (choice, total, phi) = brute_force(lattice, cost);
-    for prune in [false, true] {
-        let path = search(lattice, cost, prune);
-        prop_assert_eq!(&path.choice, &choice, "prune = {}", prune);
+    let mut runs = vec![(false, false), (true, false)];
+    if bulk {
+        runs.extend([(false, true), (true, true)]);
+    }
+    for (prune, bulk) in runs {
+        let path = if bulk { kernel(lattice, prune) } else { search(lattice, cost, prune) };
+        prop_assert_eq!(&path.choice, &choice, "prune = {}, bulk = {}", prune, bulk);
         prop_assert_eq!(
             path.total.to_bits(),
             total.to_bits(),
@@ -85,25 +102,23 @@ fn check_against_brute_force(
             path.total,
             total
         );
-        prop_assert_eq!(&path.phi, &phi);
+        prop_assert_eq!(bits(&path.phi), bits(&phi));
         let theta: Vec<f64> = choice.iter().enumerate().map(|(i, &j)| lattice[i][j].0).collect();
         prop_assert_eq!(&path.theta, &theta);
     }
     Ok(())
 }
 
-fn vec3(zero: bool, v: [f64; 3]) -> Vec<f64> {
-    if zero { vec![0.0; 3] } else { v.to_vec() }
-}
-
+/// Tangents of 12 coefficients (a tenth of them zero), so that the bulk kernel's
+/// 8-coefficient head has a tail.
 fn random_lattice() -> impl Strategy<Value = Vec<Vec<Cand>>> {
     let cand = (
         0.0f64..6.0,
         prop::array::uniform3(-2.0f64..2.0),
-        prop::array::uniform3(-1.0f64..1.0),
+        prop::collection::vec(-1.0f64..1.0, 12),
         prop::bool::weighted(0.1),
     )
-        .prop_map(|(t, p, g, zero)| (t, p.to_vec(), vec3(zero, g)));
+        .prop_map(|(t, p, g, zero)| (t, p.to_vec(), if zero { vec![0.0; 12] } else { g }));
     prop::collection::vec(prop::collection::vec(cand, 1..=4), 1..=5)
 }
 
@@ -122,22 +137,22 @@ proptest! {
 
     #[test]
     fn dp_equals_brute_force_with_negative_cosine(lattice in random_lattice()) {
-        check_against_brute_force(&lattice, &NegativeCosine)?;
+        check_against_brute_force(&lattice, &NegativeCosine, true)?;
     }
 
     #[test]
     fn dp_equals_brute_force_with_ties(lattice in tied_lattice()) {
-        check_against_brute_force(&lattice, &NegativeCosine)?;
+        check_against_brute_force(&lattice, &NegativeCosine, true)?;
     }
 
     #[test]
     fn dp_equals_brute_force_with_an_unbounded_cost(lattice in random_lattice(), weight in 0.0f64..2.0) {
-        check_against_brute_force(&lattice, &CosineWithDistance { weight })?;
+        check_against_brute_force(&lattice, &CosineWithDistance { weight }, false)?;
     }
 }
 
 /// A GRID-like lattice: 30 slots of 1–80 candidates, θ on the quartet rule's grid (integers, a
-/// 0.1 tie-breaker), tangents in 8-D with decaying variance.
+/// 0.1 tie-breaker), tangents in 20-D with variance decaying like PCA coefficients'.
 fn big_lattice(seed: u64) -> Vec<Vec<Cand>> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     (0..30)
@@ -148,8 +163,8 @@ fn big_lattice(seed: u64) -> Vec<Vec<Cand>> {
                     let theta =
                         f64::from(rng.random_range(0..9u8)) + if rng.random_bool(0.3) { 0.1 } else { 0.0 };
                     let g: Vec<f64> =
-                        (0..8).map(|d| rng.random_range(-1.0..1.0) / (d as f64 + 1.0)).collect();
-                    (theta, vec![0.0; 8], g)
+                        (0..20).map(|d| rng.random_range(-1.0..1.0) / (d as f64 + 1.0)).collect();
+                    (theta, vec![0.0; 20], g)
                 })
                 .collect()
         })
@@ -162,6 +177,16 @@ fn pruning_changes_nothing_but_the_work_on_large_lattices() {
         let lattice = big_lattice(seed);
         let full = search(&lattice, &NegativeCosine, false);
         let pruned = search(&lattice, &NegativeCosine, true);
+        for bulk in [kernel(&lattice, true), kernel(&lattice, false)] {
+            assert_eq!(bulk.choice, full.choice, "seed {seed}: bulk kernel");
+            assert_eq!(bulk.total.to_bits(), full.total.to_bits());
+            assert_eq!(
+                bulk.phi.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                full.phi.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
+            );
+        }
+        let bulk = kernel(&lattice, true);
+        assert!(bulk.stats.evaluations < pruned.stats.evaluations, "seed {seed}: the bound saved nothing");
         assert_eq!(pruned.choice, full.choice, "seed {seed}");
         assert_eq!(pruned.total.to_bits(), full.total.to_bits(), "seed {seed}");
         assert_eq!(pruned.phi, full.phi);

@@ -17,7 +17,7 @@ fn targets(symbols: &[&str]) -> Vec<Triphone> {
 #[test]
 fn resynthesising_a_recorded_sequence_uses_exact_triphones_and_reports_the_costs() {
     let db = tiny_db();
-    let sel = Selector::new(&db, &ExactOnly, &NegativeCosine).unwrap();
+    let sel = Selector::new(&db, &ExactOnly).unwrap();
     let t = targets(&["sil", "B", "IH", "N", "sil"]);
     let s = sel.select(&t).unwrap();
     assert_eq!(s.slots.len(), 5);
@@ -47,7 +47,7 @@ fn resynthesising_a_recorded_sequence_uses_exact_triphones_and_reports_the_costs
 fn targets_the_corpus_never_saw_still_synthesise() {
     let db = tiny_db();
     for rule in [&ExactOnly as &dyn SubstitutionRule, &SameClass] {
-        let sel = Selector::new(&db, rule, &NegativeCosine).unwrap();
+        let sel = Selector::new(&db, rule).unwrap();
         // ZH and NG are absent, ⟨B,IH,B⟩ is unseen, long silences, a one-phone utterance.
         for seq in [
             &["sil", "ZH", "sil"][..],
@@ -66,7 +66,7 @@ fn targets_the_corpus_never_saw_still_synthesise() {
             }
         }
     }
-    let sel = Selector::new(&db, &ExactOnly, &NegativeCosine).unwrap();
+    let sel = Selector::new(&db, &ExactOnly).unwrap();
     let s = sel.select(&targets(&["sil", "ZH", "sil"])).unwrap();
     assert_eq!(s.slots[1].candidate.unit, Unit::Neutral);
     assert_eq!(s.slots[1].candidate.theta, CandidateOptions::DEFAULT_NEUTRAL_THETA);
@@ -76,7 +76,7 @@ fn targets_the_corpus_never_saw_still_synthesise() {
 #[test]
 fn select_alignment_uses_the_phone_sequence_with_silence_beyond_the_ends() {
     let db = tiny_db();
-    let sel = Selector::new(&db, &ExactOnly, &NegativeCosine).unwrap();
+    let sel = Selector::new(&db, &ExactOnly).unwrap();
     let al = alignment(&[("B", 0.0, 0.03), ("IH", 0.03, 0.2), ("T", 0.2, 0.5)]);
     let s = sel.select_alignment(&al).unwrap();
     let got: Vec<Triphone> = s.slots.iter().map(|x| x.target).collect();
@@ -103,9 +103,11 @@ fn pruned_and_full_selection_agree_and_repeat_exactly() {
         .collect();
     for rule in [&ExactOnly as &dyn SubstitutionRule, &SameClass] {
         let table = CostTable::new(&db, rule).unwrap();
-        let pruned = Selector::with_table(&db, rule, &table, &NegativeCosine).unwrap();
-        let full = Selector::with_table(&db, rule, &table, &NegativeCosine)
+        let pruned = Selector::with_table(&db, rule, &table).unwrap();
+        // The generic pair-by-pair search, unpruned: the reference.
+        let full = Selector::with_table(&db, rule, &table)
             .unwrap()
+            .with_cost(&NegativeCosine)
             .with_options(SelectOptions {
                 search: SearchOptions { prune: false, max_candidates: None },
                 ..SelectOptions::default()
@@ -136,11 +138,11 @@ fn the_distance_cost_and_the_cap_are_honoured() {
     let db = random_db(21, 60, &alphabet(), 4);
     let t = targets(&["sil", "B", "AA", "T", "S", "IY", "N", "sil"]);
     let near = CosineWithDistance { weight: 100.0 };
-    let s = Selector::new(&db, &SameClass, &near).unwrap().select(&t).unwrap();
-    let plain = Selector::new(&db, &SameClass, &NegativeCosine).unwrap().select(&t).unwrap();
+    let s = Selector::new(&db, &SameClass).unwrap().with_cost(&near).select(&t).unwrap();
+    let plain = Selector::new(&db, &SameClass).unwrap().select(&t).unwrap();
     assert_eq!(s.slots.len(), plain.slots.len());
     assert_eq!(s.stats.kept, s.stats.candidates, "an unbounded cost cannot prune");
-    let capped = Selector::new(&db, &SameClass, &NegativeCosine)
+    let capped = Selector::new(&db, &SameClass)
         .unwrap()
         .with_options(SelectOptions {
             search: SearchOptions { prune: true, max_candidates: NonZeroUsize::new(1) },
@@ -158,12 +160,12 @@ fn a_foreign_table_and_bad_options_are_refused() {
     let db = tiny_db();
     let other = random_db(3, 4, &alphabet(), 2);
     let table = CostTable::new(&other, &ExactOnly).unwrap();
-    let e = Selector::with_table(&db, &ExactOnly, &table, &NegativeCosine).unwrap_err();
+    let e = Selector::with_table(&db, &ExactOnly, &table).unwrap_err();
     assert!(matches!(e, SelectionError::CostTableMismatch { .. }), "{e}");
     let bad = SelectOptions {
         candidates: CandidateOptions { neutral_theta: f64::NAN, ..CandidateOptions::default() },
         ..SelectOptions::default()
     };
-    let e = Selector::new(&db, &ExactOnly, &NegativeCosine).unwrap().with_options(bad).unwrap_err();
+    let e = Selector::new(&db, &ExactOnly).unwrap().with_options(bad).unwrap_err();
     assert!(matches!(e, SelectionError::InvalidParameter { name: "neutral_theta", .. }), "{e}");
 }
