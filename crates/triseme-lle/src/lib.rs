@@ -27,4 +27,4 @@ mod weights;
 pub use error::LleError;
 pub use knn::{KnnIndex, MAX_DIM};
 pub use model::{EigenSolver, FitReport, Lle, LleEmbedding, LleParams, SolverUsed};
-pub use thinning::{DecayCurve, Knee, Thinning, decay_curve, knee, thin};
+pub use thinning::{DecayCurve, Knee, Thinning, decay_curve, default_thresholds, knee, thin};

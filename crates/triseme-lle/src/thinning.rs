@@ -9,11 +9,13 @@
 //! kept samples go to a small buffer that is merged into trees of sizes `32 · 2^j`, so a pass
 //! costs `O(N log² N)` instead of `O(N²)`.
 //!
-//! **Knee.** The decay curve is the kept count over a grid of thresholds. [`knee`] picks the
-//! threshold where the count starts to fall quickly: on the curve `(k, ln kept)`, both axes
-//! normalised to `[0, 1]`, the grid point with the largest distance above the chord from the
-//! first to the last point (Kneedle, Satopää et al. 2011, for a concave decreasing curve). When
-//! the curve never rises above its chord (no slow phase), the knee is the first grid point.
+//! **Knee.** The decay curve is the kept count over a grid of thresholds ([`default_thresholds`]:
+//! geometric, from half the median nearest-neighbour distance to the data's RMS radius).
+//! [`knee`] picks the threshold where the count starts to fall quickly: on the curve
+//! `(ln k, ln kept)` (linear `k` if a threshold is 0), both axes normalised to `[0, 1]`, the grid
+//! point with the largest distance above the chord from the first to the last point (Kneedle,
+//! Satopää et al. 2011, for a concave decreasing curve). When the curve never rises above its
+//! chord (no slow phase), the knee is the first grid point.
 
 use rayon::prelude::*;
 use triseme_core::Matrix;
@@ -154,12 +156,13 @@ pub struct DecayCurve {
     pub kept: Vec<usize>,
 }
 
-/// The default threshold grid: `count` equally spaced values from `r / count` to `r`, where `r`
-/// is the root-mean-square distance of the points to their centroid (the data's scale).
+/// The default threshold grid: `count` geometrically spaced values from half the median
+/// nearest-neighbour distance (below it thinning removes almost nothing) to the root-mean-square
+/// distance of the points to their centroid (the data's scale; there almost nothing is kept).
 pub fn default_thresholds(points: &Matrix, count: usize) -> Result<Vec<f64>, LleError> {
     check(points)?;
     let (n, c) = (points.rows(), points.cols());
-    if n == 0 || count == 0 {
+    if n < 2 || count == 0 {
         return Ok(Vec::new());
     }
     let mut mean = vec![0.0; c];
@@ -167,8 +170,19 @@ pub fn default_thresholds(points: &Matrix, count: usize) -> Result<Vec<f64>, Lle
         mean.iter_mut().zip(r).for_each(|(m, v)| *m += v / n as f64);
     }
     let ms: f64 = points.iter_rows().map(|r| sq_dist(r, &mean)).sum::<f64>() / n as f64;
-    let r = ms.sqrt();
-    Ok((1..=count).map(|i| r * i as f64 / count as f64).collect())
+    let hi = ms.sqrt();
+    let index = KnnIndex::new(points)?;
+    let nn = index.neighbours_of_all(points, 1);
+    let mut d: Vec<f64> = (0..n).map(|i| sq_dist(points.row(i), points.row(nn[i] as usize)).sqrt()).collect();
+    d.sort_by(f64::total_cmp);
+    let lo = (0.5 * d[n / 2]).max(hi * 1e-6);
+    if hi <= lo {
+        return Ok(vec![hi.max(f64::MIN_POSITIVE)]);
+    }
+    if count == 1 {
+        return Ok(vec![lo]);
+    }
+    Ok((0..count).map(|i| lo * (hi / lo).powf(i as f64 / (count - 1) as f64)).collect())
 }
 
 /// The decay curve over `thresholds` (each thinning runs independently, in parallel).
@@ -197,8 +211,12 @@ pub fn knee(curve: &DecayCurve) -> Option<Knee> {
     if n < 3 || curve.kept.len() != n {
         return None;
     }
-    let x0 = curve.thresholds[0];
-    let x1 = curve.thresholds[n - 1];
+    // Logarithmic threshold axis when every threshold is positive (the default grid is
+    // geometric), linear otherwise.
+    let log_x = curve.thresholds[0] > 0.0;
+    let xs: Vec<f64> = curve.thresholds.iter().map(|&t| if log_x { t.ln() } else { t }).collect();
+    let x0 = xs[0];
+    let x1 = xs[n - 1];
     let y: Vec<f64> = curve.kept.iter().map(|&c| (c.max(1) as f64).ln()).collect();
     let (y0, y1) = (y[0], y[n - 1]);
     if x1.partial_cmp(&x0) != Some(std::cmp::Ordering::Greater) || y0 <= y1 {
@@ -206,7 +224,7 @@ pub fn knee(curve: &DecayCurve) -> Option<Knee> {
     }
     // Normalised: x from 0 to 1, y from 1 down to 0; the chord is y = 1 − x.
     let mut best = (0usize, 0.0f64);
-    for (i, (&t, &yi)) in curve.thresholds.iter().zip(&y).enumerate() {
+    for (i, (&t, &yi)) in xs.iter().zip(&y).enumerate() {
         let xn = (t - x0) / (x1 - x0);
         let yn = (yi - y1) / (y0 - y1);
         let above = yn - (1.0 - xn);

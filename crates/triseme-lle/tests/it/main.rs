@@ -2,4 +2,7 @@
 
 mod agreement;
 mod cases;
+mod knn;
+mod lle;
 mod npy;
+mod thinning;
