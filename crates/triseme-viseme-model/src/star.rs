@@ -1,5 +1,7 @@
 //! The star-shaped manifold: its neutral centre, its branches, and projection onto them.
 
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use triseme_core::Matrix;
 
@@ -8,9 +10,14 @@ use crate::VisemeModelError;
 /// How the star is found in the embedded points. Validated by [`StarParams::validate`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StarParams {
-    /// Number of branches to look for. The paper saw five and ignored the least populated one.
-    pub branches: usize,
-    /// Number of branches kept as axes: four, one per quartet digit.
+    /// Number of direction clusters to look for. Over-clustering and merging (see
+    /// `merge_cosine`) finds branches more reliably than asking k-means for exactly the
+    /// paper's five.
+    pub clusters: usize,
+    /// Two clusters whose mean directions have a cosine above this are one branch.
+    pub merge_cosine: f64,
+    /// Number of branches kept as axes: four, one per quartet digit. The paper saw five and
+    /// ignored the least populated one.
     pub keep: usize,
     /// Bandwidth of the mean-shift search for the centre, as a fraction of the points' RMS
     /// distance from their coordinate-wise median.
@@ -18,19 +25,27 @@ pub struct StarParams {
     /// Points farther from the centre than this quantile of all distances define the
     /// branch directions (inner points carry no direction).
     pub outer_quantile: f64,
-    /// Each branch's extremity is the mean of its points whose projection on the branch
-    /// direction is at or above this quantile of the branch's projections (a robust tip).
+    /// Points farther than this quantile are ignored when finding branches: LLE on real data
+    /// throws a few points far out, and they must not define (or stretch) an axis.
+    pub trim_quantile: f64,
+    /// Each branch's extremity lies on its mean direction at this quantile of its points'
+    /// projections (a robust tip).
     pub extremity_quantile: f64,
+    /// k-means restarts (k-means++ seeding from a fixed seed); the best clustering wins.
+    pub restarts: usize,
 }
 
 impl Default for StarParams {
     fn default() -> Self {
         StarParams {
-            branches: 5,
+            clusters: 8,
+            merge_cosine: 0.9,
             keep: 4,
             centre_bandwidth: 0.25,
             outer_quantile: 0.5,
-            extremity_quantile: 0.95,
+            trim_quantile: 0.995,
+            extremity_quantile: 0.9,
+            restarts: 10,
         }
     }
 }
@@ -42,8 +57,11 @@ impl StarParams {
         if self.keep != 4 {
             return bad("keep", format!("{} (a quartet has exactly 4 digits)", self.keep));
         }
-        if self.branches < self.keep {
-            return bad("branches", format!("{} (must be at least keep = {})", self.branches, self.keep));
+        if self.clusters < self.keep {
+            return bad("clusters", format!("{} (must be at least keep = {})", self.clusters, self.keep));
+        }
+        if !(self.merge_cosine > -1.0 && self.merge_cosine <= 1.0) {
+            return bad("merge_cosine", self.merge_cosine.to_string());
         }
         if !(self.centre_bandwidth > 0.0 && self.centre_bandwidth.is_finite()) {
             return bad("centre_bandwidth", self.centre_bandwidth.to_string());
@@ -51,8 +69,14 @@ impl StarParams {
         if !(0.0..1.0).contains(&self.outer_quantile) {
             return bad("outer_quantile", self.outer_quantile.to_string());
         }
+        if !(self.trim_quantile > self.outer_quantile && self.trim_quantile <= 1.0) {
+            return bad("trim_quantile", format!("{} (must be in (outer_quantile, 1])", self.trim_quantile));
+        }
         if !(self.extremity_quantile > 0.0 && self.extremity_quantile < 1.0) {
             return bad("extremity_quantile", self.extremity_quantile.to_string());
+        }
+        if self.restarts == 0 {
+            return bad("restarts", "0".into());
         }
         Ok(())
     }
@@ -84,9 +108,9 @@ pub struct Projection {
     /// Index of the closest axis.
     pub axis: usize,
     /// Position along that axis in units of its length: 0 at the centre, 1 at the
-    /// extremity (may exceed 1; never negative).
+    /// extremity (clamped to `[0, 1]`).
     pub position: f64,
-    /// Euclidean distance from the point to the axis's ray.
+    /// Euclidean distance from the point to the axis segment.
     pub distance: f64,
 }
 
@@ -96,18 +120,20 @@ impl StarAxes {
     /// * **Centre:** the mode of the points' density, found by Gaussian mean shift started at
     ///   the coordinate-wise median (the paper: "the central region of the star holds neutral
     ///   mouth configurations", i.e. the densest region).
-    /// * **Branches:** the directions `(x − c)/|x − c|` of the points beyond the
-    ///   `outer_quantile` of distances are clustered by spherical k-means into `branches`
-    ///   groups (deterministic farthest-point initialisation); the `keep` most populated
-    ///   become the axes, in order of decreasing population (callers may reorder, see
+    /// * **Branches:** the directions `(x − c)/|x − c|` of the points between the
+    ///   `outer_quantile` and the `trim_quantile` of distances are clustered by spherical
+    ///   k-means into `clusters` groups (k-means++ seeding, `restarts` runs from a fixed seed,
+    ///   the lowest total `1 − cos` wins); clusters whose mean directions agree within
+    ///   `merge_cosine` are merged into one branch; the `keep` most populated branches become
+    ///   the axes, in order of decreasing population (callers may reorder, see
     ///   [`StarAxes::reordered`]).
-    /// * **Extremities:** per branch, the mean of its points whose projection on the branch
-    ///   direction reaches the `extremity_quantile`.
+    /// * **Extremities:** per branch, the point on its mean direction at the
+    ///   `extremity_quantile` of its points' projections.
     pub fn fit(points: &Matrix, params: &StarParams) -> Result<StarAxes, VisemeModelError> {
         params.validate()?;
         let n = points.rows();
         let dim = points.cols();
-        let min_points = 10 * params.branches;
+        let min_points = 10 * params.clusters;
         if n < min_points {
             return Err(VisemeModelError::TooFewPoints { found: n, needed: min_points });
         }
@@ -119,40 +145,57 @@ impl StarAxes {
         }
         let centre = find_centre(points, params.centre_bandwidth);
 
-        // Directions of the outer points.
+        // Directions of the outer (but not far-flung) points.
         let dists: Vec<f64> = points.iter_rows().map(|r| norm(&sub(r, &centre))).collect();
-        let cut = quantile(&dists, params.outer_quantile);
-        let outer: Vec<usize> = (0..n).filter(|&i| dists[i] > cut && dists[i] > 0.0).collect();
-        if outer.len() < params.branches * 3 {
+        let inner = quantile(&dists, params.outer_quantile);
+        let outer_cut = quantile(&dists, params.trim_quantile);
+        let outer: Vec<usize> =
+            (0..n).filter(|&i| dists[i] > inner && dists[i] <= outer_cut && dists[i] > 0.0).collect();
+        if outer.len() < params.clusters * 3 {
             return Err(VisemeModelError::NoStar {
                 reason: format!("only {} points lie away from the centre", outer.len()),
             });
         }
         let dirs: Vec<Vec<f64>> =
             outer.iter().map(|&i| scale(&sub(points.row(i), &centre), 1.0 / dists[i])).collect();
-        let labels = spherical_kmeans(&dirs, params.branches);
+        let labels = spherical_kmeans(&dirs, params.clusters, params.restarts);
 
-        let mut branches: Vec<Branch> = Vec::with_capacity(params.branches);
-        for b in 0..params.branches {
-            let members: Vec<usize> = (0..outer.len()).filter(|&j| labels[j] == b).collect();
-            if members.is_empty() {
-                continue;
+        // Clusters, most populated first, merged when their directions agree.
+        let mut clusters: Vec<(Vec<usize>, Vec<f64>)> = (0..params.clusters)
+            .filter_map(|c| {
+                let members: Vec<usize> = (0..outer.len()).filter(|&j| labels[j] == c).collect();
+                if members.is_empty() {
+                    return None;
+                }
+                let dir = normalize(&mean_rows(members.iter().map(|&j| dirs[j].as_slice()), dim));
+                Some((members, dir))
+            })
+            .collect();
+        clusters.sort_by(|a, b| {
+            b.0.len().cmp(&a.0.len()).then_with(|| a.1.partial_cmp(&b.1).unwrap_or(std::cmp::Ordering::Equal))
+        });
+        let mut merged: Vec<(Vec<usize>, Vec<f64>)> = Vec::new();
+        for (members, dir) in clusters {
+            match merged.iter_mut().find(|(_, d)| dot(d, &dir) > params.merge_cosine) {
+                Some((m, d)) => {
+                    m.extend(members);
+                    *d = normalize(&mean_rows(m.iter().map(|&j| dirs[j].as_slice()), dim));
+                }
+                None => merged.push((members, dir)),
             }
-            let mean_dir = normalize(&mean_rows(members.iter().map(|&j| dirs[j].as_slice()), dim));
+        }
+        merged.sort_by(|a, b| {
+            b.0.len().cmp(&a.0.len()).then_with(|| a.1.partial_cmp(&b.1).unwrap_or(std::cmp::Ordering::Equal))
+        });
+
+        let mut branches: Vec<Branch> = Vec::with_capacity(merged.len());
+        for (members, dir) in &merged {
             let proj: Vec<f64> =
-                members.iter().map(|&j| dot(&sub(points.row(outer[j]), &centre), &mean_dir)).collect();
-            let tip_cut = quantile(&proj, params.extremity_quantile);
-            let tips =
-                members.iter().zip(&proj).filter(|&(_, &p)| p >= tip_cut).map(|(&j, _)| points.row(outer[j]));
-            let extremity = mean_rows(tips, dim);
+                members.iter().map(|&j| dot(&sub(points.row(outer[j]), &centre), dir)).collect();
+            let tip = quantile(&proj, params.extremity_quantile);
+            let extremity: Vec<f64> = centre.iter().zip(dir).map(|(c, d)| c + tip * d).collect();
             branches.push(Branch { extremity, population: members.len() });
         }
-        // Most populated first; ties broken by the extremity's coordinates for determinism.
-        branches.sort_by(|a, b| {
-            b.population
-                .cmp(&a.population)
-                .then_with(|| a.extremity.partial_cmp(&b.extremity).unwrap_or(std::cmp::Ordering::Equal))
-        });
         if branches.len() < params.keep {
             return Err(VisemeModelError::NoStar {
                 reason: format!("found {} branches, need {}", branches.len(), params.keep),
@@ -185,14 +228,17 @@ impl StarAxes {
     }
 
     /// Projects `x` onto its closest axis (the paper: "all samples are projected onto their
-    /// closest axis"). Closest = smallest Euclidean distance to the axis's ray from the
-    /// centre; a point behind the centre of every axis is at position 0.
+    /// closest axis"). An axis is the *segment* from the centre to the extremity, normalised
+    /// to length 1, so the position is clamped to `[0, 1]`: a sample beyond an extremity sits
+    /// at the extremity (without the clamp, the few far-flung points LLE produces on real data
+    /// dominate eq. (2)). Closest = smallest Euclidean distance to the segment; a point behind
+    /// the centre of every axis is at position 0.
     pub fn project(&self, x: &[f64]) -> Projection {
         let v = sub(x, &self.centre);
         let mut best = Projection { axis: 0, position: 0.0, distance: f64::INFINITY };
         for (i, b) in self.axes.iter().enumerate() {
             let a = sub(&b.extremity, &self.centre);
-            let t = (dot(&v, &a) / dot(&a, &a)).max(0.0);
+            let t = (dot(&v, &a) / dot(&a, &a)).clamp(0.0, 1.0);
             let distance = norm(&sub(&v, &scale(&a, t)));
             if distance < best.distance {
                 best = Projection { axis: i, position: t, distance };
@@ -241,32 +287,55 @@ fn find_centre(points: &Matrix, bandwidth_fraction: f64) -> Vec<f64> {
     c
 }
 
-/// Spherical k-means on unit vectors with farthest-point initialisation. Returns labels.
-fn spherical_kmeans(dirs: &[Vec<f64>], k: usize) -> Vec<usize> {
-    // Init: the first direction, then repeatedly the direction least similar to all chosen.
-    let mut centres: Vec<Vec<f64>> = vec![dirs[0].clone()];
+/// Spherical k-means on unit vectors: `restarts` runs with k-means++ seeding from a fixed
+/// seed; returns the labels of the run with the lowest total `1 − cos`.
+fn spherical_kmeans(dirs: &[Vec<f64>], k: usize, restarts: usize) -> Vec<usize> {
+    let mut rng = ChaCha8Rng::seed_from_u64(0x5eed_57a2);
+    let mut best: Option<(f64, Vec<usize>)> = None;
+    for _ in 0..restarts {
+        let (cost, labels) = kmeans_run(dirs, k, &mut rng);
+        if best.as_ref().is_none_or(|(c, _)| cost < *c) {
+            best = Some((cost, labels));
+        }
+    }
+    best.map(|(_, l)| l).unwrap_or_default()
+}
+
+fn kmeans_run(dirs: &[Vec<f64>], k: usize, rng: &mut ChaCha8Rng) -> (f64, Vec<usize>) {
+    // k-means++ seeding with distance 1 − cos.
+    let mut centres: Vec<Vec<f64>> = vec![dirs[rng.random_range(0..dirs.len())].clone()];
+    let mut d2: Vec<f64> = dirs.iter().map(|d| (1.0 - dot(d, &centres[0])).max(0.0).powi(2)).collect();
     while centres.len() < k {
-        let next = (0..dirs.len())
-            .max_by(|&a, &b| {
-                let sa = centres.iter().map(|c| dot(&dirs[a], c)).fold(f64::MIN, f64::max);
-                let sb = centres.iter().map(|c| dot(&dirs[b], c)).fold(f64::MIN, f64::max);
-                sb.partial_cmp(&sa).unwrap_or(std::cmp::Ordering::Equal).then(b.cmp(&a))
-            })
-            .unwrap_or(0);
+        let total: f64 = d2.iter().sum();
+        let next = if total > 0.0 {
+            let mut u = rng.random::<f64>() * total;
+            let mut pick = dirs.len() - 1;
+            for (i, w) in d2.iter().enumerate() {
+                if u < *w {
+                    pick = i;
+                    break;
+                }
+                u -= w;
+            }
+            pick
+        } else {
+            rng.random_range(0..dirs.len())
+        };
         centres.push(dirs[next].clone());
+        for (w, d) in d2.iter_mut().zip(dirs) {
+            *w = w.min((1.0 - dot(d, &centres[centres.len() - 1])).max(0.0).powi(2));
+        }
     }
     let mut labels = vec![usize::MAX; dirs.len()];
+    let mut cost = 0.0;
     for _ in 0..100 {
         let mut changed = false;
+        cost = 0.0;
         for (i, d) in dirs.iter().enumerate() {
-            let best = (0..k)
-                .max_by(|&a, &b| {
-                    dot(d, &centres[a])
-                        .partial_cmp(&dot(d, &centres[b]))
-                        .unwrap_or(std::cmp::Ordering::Equal)
-                        .then(b.cmp(&a))
-                })
-                .unwrap_or(0);
+            let (best, sim) = (0..k)
+                .map(|c| (c, dot(d, &centres[c])))
+                .fold((0, f64::MIN), |acc, x| if x.1 > acc.1 { x } else { acc });
+            cost += 1.0 - sim;
             if labels[i] != best {
                 labels[i] = best;
                 changed = true;
@@ -283,7 +352,7 @@ fn spherical_kmeans(dirs: &[Vec<f64>], k: usize) -> Vec<usize> {
             }
         }
     }
-    labels
+    (cost, labels)
 }
 
 /// The `q`-quantile (0..=1) by linear interpolation between order statistics.

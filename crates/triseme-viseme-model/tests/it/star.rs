@@ -88,9 +88,9 @@ fn bad_input_is_an_error_not_a_panic() {
     let ok_points = star_points(&[0.0; 6], &directions(6, 5, 1), &[1.0; 5], 500, 0.02, 1);
     let err = StarAxes::fit(&ok_points, &bad).unwrap_err();
     assert!(err.to_string().contains("keep = 3"), "{err}");
-    let bad = StarParams { branches: 3, ..StarParams::default() };
+    let bad = StarParams { clusters: 3, ..StarParams::default() };
     assert!(matches!(
         StarAxes::fit(&ok_points, &bad),
-        Err(VisemeModelError::InvalidParameter { name: "branches", .. })
+        Err(VisemeModelError::InvalidParameter { name: "clusters", .. })
     ));
 }
