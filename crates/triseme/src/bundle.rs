@@ -1,0 +1,177 @@
+//! The model bundle container: one versioned binary file.
+//!
+//! Layout (all integers little-endian):
+//!
+//! | bytes | content |
+//! |---|---|
+//! | 0..8 | magic `TRISEME\x1a` (`\x1a` stops text tools, as in PNG) |
+//! | 8..12 | format version (`u32`), currently [`FORMAT_VERSION`] |
+//! | 12..16 | reserved flags (`u32`, 0) |
+//! | 16..24 | payload length in bytes (`u64`) |
+//! | 24..56 | SHA-256 of the payload |
+//! | 56.. | payload: the model, encoded with bincode 2 (serde, standard configuration) |
+//!
+//! Reading checks, in order: length of the header, magic, version, that the payload length
+//! matches the file exactly (truncated or padded files are refused), the checksum, and only
+//! then decodes — with a bincode allocation limit ([`MAX_PAYLOAD`]), so a crafted file cannot
+//! make the decoder allocate gigabytes. Writing is atomic (temporary file + rename).
+
+use std::path::Path;
+
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+use sha2::{Digest, Sha256};
+
+/// The first eight bytes of every bundle.
+pub const MAGIC: [u8; 8] = *b"TRISEME\x1a";
+/// The bundle format this build writes and reads.
+pub const FORMAT_VERSION: u32 = 1;
+/// Size of the fixed header.
+pub const HEADER_LEN: usize = 56;
+/// The largest payload this build decodes (and the decoder's allocation limit): 1 GiB.
+pub const MAX_PAYLOAD: u64 = 1 << 30;
+
+/// Why a bundle could not be read or written.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum BundleError {
+    /// The file could not be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The bundle's path.
+        path: String,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// Shorter than the header.
+    #[error("{path}: not a triseme model: {len} bytes is shorter than the {HEADER_LEN}-byte header")]
+    TooShort {
+        /// The bundle's path.
+        path: String,
+        /// File length.
+        len: usize,
+    },
+    /// Wrong magic number.
+    #[error("{path}: not a triseme model (magic number {found:02x?}, expected {MAGIC:02x?})")]
+    BadMagic {
+        /// The bundle's path.
+        path: String,
+        /// The first eight bytes.
+        found: [u8; 8],
+    },
+    /// Written by another format version.
+    #[error(
+        "{path}: model format version {found}, this build reads version {FORMAT_VERSION}; rebuild the model with `triseme build`"
+    )]
+    Version {
+        /// The bundle's path.
+        path: String,
+        /// The version in the file.
+        found: u32,
+    },
+    /// Payload length does not match the file.
+    #[error(
+        "{path}: header says the payload has {declared} bytes but the file holds {actual} (truncated or corrupted)"
+    )]
+    Length {
+        /// The bundle's path.
+        path: String,
+        /// Length in the header.
+        declared: u64,
+        /// Bytes after the header.
+        actual: u64,
+    },
+    /// Payload larger than this build accepts.
+    #[error("{path}: payload of {declared} bytes exceeds the {MAX_PAYLOAD}-byte limit")]
+    TooLarge {
+        /// The bundle's path.
+        path: String,
+        /// Length in the header.
+        declared: u64,
+    },
+    /// Checksum mismatch.
+    #[error("{path}: checksum mismatch (the file is corrupted)")]
+    Checksum {
+        /// The bundle's path.
+        path: String,
+    },
+    /// The payload does not decode.
+    #[error("{path}: model payload does not decode: {reason}")]
+    Decode {
+        /// The bundle's path.
+        path: String,
+        /// The decoder's message.
+        reason: String,
+    },
+    /// The model does not encode (a bug).
+    #[error("model does not encode: {0}")]
+    Encode(String),
+}
+
+fn config() -> impl bincode::config::Config {
+    bincode::config::standard().with_limit::<{ MAX_PAYLOAD as usize }>()
+}
+
+/// Encodes `value` as a complete bundle (header + payload).
+pub fn encode<T: Serialize>(value: &T) -> Result<Vec<u8>, BundleError> {
+    let payload =
+        bincode::serde::encode_to_vec(value, config()).map_err(|e| BundleError::Encode(e.to_string()))?;
+    let mut out = Vec::with_capacity(HEADER_LEN + payload.len());
+    out.extend_from_slice(&MAGIC);
+    out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    out.extend_from_slice(&0u32.to_le_bytes());
+    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    out.extend_from_slice(&Sha256::digest(&payload));
+    out.extend_from_slice(&payload);
+    Ok(out)
+}
+
+/// Decodes a complete bundle; `path` names it in errors.
+pub fn decode<T: DeserializeOwned>(bytes: &[u8], path: &str) -> Result<T, BundleError> {
+    let path = path.to_owned();
+    if bytes.len() < HEADER_LEN {
+        return Err(BundleError::TooShort { path, len: bytes.len() });
+    }
+    let found: [u8; 8] = bytes[0..8].try_into().expect("8 bytes");
+    if found != MAGIC {
+        return Err(BundleError::BadMagic { path, found });
+    }
+    let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
+    if version != FORMAT_VERSION {
+        return Err(BundleError::Version { path, found: version });
+    }
+    let declared = u64::from_le_bytes(bytes[16..24].try_into().expect("8 bytes"));
+    let payload = &bytes[HEADER_LEN..];
+    if declared > MAX_PAYLOAD {
+        return Err(BundleError::TooLarge { path, declared });
+    }
+    if declared != payload.len() as u64 {
+        return Err(BundleError::Length { path, declared, actual: payload.len() as u64 });
+    }
+    if Sha256::digest(payload).as_slice() != &bytes[24..56] {
+        return Err(BundleError::Checksum { path });
+    }
+    let (value, used) = bincode::serde::decode_from_slice(payload, config())
+        .map_err(|e| BundleError::Decode { path: path.clone(), reason: e.to_string() })?;
+    if used != payload.len() {
+        return Err(BundleError::Decode {
+            path,
+            reason: format!("{} trailing bytes after the model", payload.len() - used),
+        });
+    }
+    Ok(value)
+}
+
+/// Writes `value` to `path` as a bundle, atomically.
+pub fn write<T: Serialize>(path: &Path, value: &T) -> Result<(), BundleError> {
+    let bytes = encode(value)?;
+    triseme_formats::atomic::write_with(path, |w| w.write_all(&bytes))
+        .map_err(|source| BundleError::Io { path: path.display().to_string(), source })
+}
+
+/// Reads a bundle from `path`.
+pub fn read<T: DeserializeOwned>(path: &Path) -> Result<T, BundleError> {
+    let bytes =
+        std::fs::read(path).map_err(|source| BundleError::Io { path: path.display().to_string(), source })?;
+    decode(&bytes, &path.display().to_string())
+}

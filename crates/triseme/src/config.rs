@@ -1,0 +1,292 @@
+//! The build configuration: a small TOML file (`triseme.toml` in the corpus directory, or
+//! `--config FILE`). Every key is optional; the defaults suit MediaPipe FaceMesh landmarks
+//! at 25 fps (the GRID corpus). Unknown keys are errors, so a typo never goes unnoticed.
+//! `docs/config.md` lists every key.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+/// Why a configuration could not be read.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ConfigError {
+    /// The file could not be read.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The TOML is malformed or has an unknown key or a wrong type.
+    #[error("{path}: {message}")]
+    Parse {
+        /// The file.
+        path: String,
+        /// The parser's message (with line and column).
+        message: String,
+    },
+    /// A value is out of range.
+    #[error("{path}: {key} = {value}: {reason}")]
+    Invalid {
+        /// The file (or `<defaults>`).
+        path: String,
+        /// The key, e.g. `pca.components`.
+        key: &'static str,
+        /// The value.
+        value: String,
+        /// What is wrong with it.
+        reason: &'static str,
+    },
+}
+
+/// A landmark set: a named region (see `triseme_registration::regions`) or explicit indices.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum LandmarkSet {
+    /// A region name such as `"lips9"`.
+    Named(String),
+    /// 0-based landmark indices.
+    Indices(Vec<usize>),
+}
+
+impl LandmarkSet {
+    fn named(s: &str) -> LandmarkSet {
+        LandmarkSet::Named(s.to_owned())
+    }
+}
+
+/// `[corpus]`: what the recorded data look like.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CorpusConfig {
+    /// Frames per second of the landmark sequences.
+    pub fps: f64,
+    /// Per-axis factors that turn stored coordinates into approximate pixels
+    /// (GRID: x/360, y/288, z at x's scale → `[360, 288, 360]`).
+    pub coordinate_scale: [f64; 3],
+    /// Name of the phone tier in TextGrids.
+    pub phone_tier: String,
+    /// Longest run of missing (NaN) frames filled by interpolation.
+    pub max_gap: usize,
+    /// An alignment may end up to this many seconds after the motion does (GRID's
+    /// alignments run to the video length, which can exceed the frames by a fraction of one).
+    pub alignment_slack: f64,
+}
+
+impl Default for CorpusConfig {
+    fn default() -> Self {
+        CorpusConfig {
+            fps: 25.0,
+            coordinate_scale: [360.0, 288.0, 360.0],
+            phone_tier: "phones".to_owned(),
+            max_gap: 40,
+            alignment_slack: 0.08,
+        }
+    }
+}
+
+/// `[regions]`: which landmarks play which role.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RegionsConfig {
+    /// Landmarks that do not move with speech, for head-pose alignment.
+    pub stable: LandmarkSet,
+    /// The region whose PCA gives the face coefficients (the paper's "region around the mouth").
+    pub face: LandmarkSet,
+    /// The few lip points whose PCA feeds the LLE (the paper's nine points).
+    pub lips: LandmarkSet,
+    /// The lip landmarks over which LVE is measured.
+    pub eval_lips: LandmarkSet,
+    /// The two inner-lip midline landmarks (upper, lower) whose distance is the mouth opening.
+    pub inner_lips: [usize; 2],
+}
+
+impl Default for RegionsConfig {
+    fn default() -> Self {
+        RegionsConfig {
+            stable: LandmarkSet::named("stable"),
+            face: LandmarkSet::named("lower_face"),
+            lips: LandmarkSet::named("lips9"),
+            eval_lips: LandmarkSet::named("lips"),
+            inner_lips: [13, 14],
+        }
+    }
+}
+
+/// `[pca]`: the face model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PcaConfig {
+    /// Number of components (the paper: 50), capped by the rank of the fit sample.
+    pub components: usize,
+    /// Fit on every m-th frame (the paper: every 100th of ~17,000). 0 = automatic: the
+    /// largest m ≤ 100 that still leaves at least 10 samples per component.
+    pub subsample: usize,
+    /// Number of lip PCA components fed to the LLE (the paper: 8).
+    pub lip_components: usize,
+}
+
+impl Default for PcaConfig {
+    fn default() -> Self {
+        PcaConfig { components: 50, subsample: 0, lip_components: 8 }
+    }
+}
+
+/// A thinning threshold: automatic (knee of the decay curve) or fixed.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Threshold {
+    /// `"auto"`.
+    Auto(AutoKeyword),
+    /// A fixed distance in lip-PCA units.
+    Fixed(f64),
+}
+
+/// The literal `"auto"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AutoKeyword {
+    /// Choose automatically.
+    Auto,
+}
+
+/// `[lle]`: thinning and the embedding.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LleConfig {
+    /// Thinning threshold k (paper §3), `"auto"` for the knee of the decay curve.
+    pub threshold: Threshold,
+    /// Neighbours per point (the paper: 6).
+    pub neighbors: usize,
+    /// Target dimension (the paper: 6).
+    pub dim: usize,
+    /// Regularisation of the local weights (scikit-learn's convention).
+    pub reg: f64,
+}
+
+impl Default for LleConfig {
+    fn default() -> Self {
+        LleConfig { threshold: Threshold::Auto(AutoKeyword::Auto), neighbors: 6, dim: 6, reg: 1e-3 }
+    }
+}
+
+/// `[viseme]`: the star model and its quantisation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct VisemeConfig {
+    /// Direction clusters to look for before merging into branches (the paper saw 5 branches
+    /// and kept the 4 most populated).
+    pub clusters: usize,
+    /// Exponent of the participation-ratio down-weighting (0 = eq. (2) as written).
+    pub weighting_exponent: f64,
+    /// Quantisation steps Q (the paper: 6).
+    pub max_digit: u8,
+    /// Order the axes to agree best with the paper's Table 1 (`true`), or keep the fitted
+    /// order (most populated first).
+    pub match_paper_axes: bool,
+}
+
+impl Default for VisemeConfig {
+    fn default() -> Self {
+        VisemeConfig { clusters: 8, weighting_exponent: 1.0, max_digit: 6, match_paper_axes: true }
+    }
+}
+
+/// The whole build configuration.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct BuildConfig {
+    /// `[corpus]`.
+    pub corpus: CorpusConfig,
+    /// `[regions]`.
+    pub regions: RegionsConfig,
+    /// `[pca]`.
+    pub pca: PcaConfig,
+    /// `[lle]`.
+    pub lle: LleConfig,
+    /// `[viseme]`.
+    pub viseme: VisemeConfig,
+}
+
+impl BuildConfig {
+    /// Parses TOML text; `origin` names it in errors.
+    pub fn parse(text: &str, origin: &str) -> Result<BuildConfig, ConfigError> {
+        let config: BuildConfig = toml::from_str(text)
+            .map_err(|e| ConfigError::Parse { path: origin.to_owned(), message: e.to_string() })?;
+        config.validate(origin)?;
+        Ok(config)
+    }
+
+    /// Reads and validates a TOML file.
+    pub fn read(path: &Path) -> Result<BuildConfig, ConfigError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| ConfigError::Io { path: path.display().to_string(), source })?;
+        BuildConfig::parse(&text, &path.display().to_string())
+    }
+
+    /// The TOML text of this configuration (what `triseme build --print-config` shows).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_default()
+    }
+
+    /// Checks every value once, before any work.
+    pub fn validate(&self, origin: &str) -> Result<(), ConfigError> {
+        let invalid = |key: &'static str, value: String, reason: &'static str| {
+            Err(ConfigError::Invalid { path: origin.to_owned(), key, value, reason })
+        };
+        let c = &self.corpus;
+        if !(c.fps.is_finite() && c.fps > 0.0) {
+            return invalid("corpus.fps", c.fps.to_string(), "must be a positive number");
+        }
+        if c.coordinate_scale.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
+            return invalid(
+                "corpus.coordinate_scale",
+                format!("{:?}", c.coordinate_scale),
+                "every factor must be positive",
+            );
+        }
+        if !(c.alignment_slack.is_finite() && c.alignment_slack >= 0.0) {
+            return invalid("corpus.alignment_slack", c.alignment_slack.to_string(), "must be ≥ 0 seconds");
+        }
+        if self.pca.components == 0 {
+            return invalid("pca.components", "0".into(), "must be at least 1");
+        }
+        if self.pca.lip_components == 0 {
+            return invalid("pca.lip_components", "0".into(), "must be at least 1");
+        }
+        if let Threshold::Fixed(k) = self.lle.threshold
+            && !(k.is_finite() && k >= 0.0)
+        {
+            return invalid("lle.threshold", k.to_string(), "must be \"auto\" or a distance ≥ 0");
+        }
+        if self.lle.neighbors < 2 {
+            return invalid("lle.neighbors", self.lle.neighbors.to_string(), "must be at least 2");
+        }
+        if self.lle.dim == 0 || self.lle.dim > self.pca.lip_components {
+            return invalid("lle.dim", self.lle.dim.to_string(), "must be 1..=pca.lip_components");
+        }
+        if !(self.lle.reg.is_finite() && self.lle.reg > 0.0) {
+            return invalid("lle.reg", self.lle.reg.to_string(), "must be a positive number");
+        }
+        if self.viseme.clusters < 4 {
+            return invalid(
+                "viseme.clusters",
+                self.viseme.clusters.to_string(),
+                "must be at least 4 (one per quartet digit)",
+            );
+        }
+        if self.viseme.max_digit == 0 || self.viseme.max_digit > 6 {
+            return invalid("viseme.max_digit", self.viseme.max_digit.to_string(), "must be 1..=6");
+        }
+        if !(self.viseme.weighting_exponent.is_finite() && self.viseme.weighting_exponent >= 0.0) {
+            return invalid(
+                "viseme.weighting_exponent",
+                self.viseme.weighting_exponent.to_string(),
+                "must be ≥ 0",
+            );
+        }
+        Ok(())
+    }
+}

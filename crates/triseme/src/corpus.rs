@@ -1,0 +1,267 @@
+//! Loading a corpus directory: landmark sequences with their phone alignments.
+//!
+//! Layout: `DIR/utterances/<utt>.npy` (or `DIR/<utt>.npy`), each `(T, P, 3)` landmarks, next to
+//! an alignment with the same stem — `<utt>.TextGrid` (tier `phones`, and `words` if present),
+//! `<utt>.lab` (HTK, 100 ns units), `<utt>.phn` (TIMIT, 16 kHz samples) or `<utt>.json`
+//! (triseme's schema, `docs/formats.md`). Utterances are loaded in name order.
+
+use std::path::{Path, PathBuf};
+
+use rayon::prelude::*;
+use triseme_core::{Alignment, LandmarkSeq, WordSegment};
+use triseme_formats::FormatError;
+
+use crate::config::CorpusConfig;
+
+/// Alignment file extensions, in the order they are looked for.
+pub const ALIGNMENT_EXTENSIONS: &[&str] = &["TextGrid", "textgrid", "lab", "phn", "json"];
+
+/// Why a corpus could not be loaded. Every variant names the file.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum CorpusError {
+    /// The directory could not be listed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The directory.
+        path: String,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// No landmark files at all.
+    #[error("{path}: no utterances found (expected <utt>.npy files in {path}/utterances or {path})")]
+    Empty {
+        /// The corpus directory.
+        path: String,
+    },
+    /// A landmark file has no alignment beside it.
+    #[error("{path}: no alignment found beside it (looked for {looked_for})")]
+    MissingAlignment {
+        /// The landmark file.
+        path: String,
+        /// The names tried.
+        looked_for: String,
+    },
+    /// A file could not be read or parsed.
+    #[error(transparent)]
+    Format(#[from] FormatError),
+    /// A landmark file has another point count than the first one.
+    #[error("{path}: {found} landmarks per frame, but {first} has {expected}")]
+    PointCount {
+        /// The landmark file.
+        path: String,
+        /// Its point count.
+        found: usize,
+        /// The first file.
+        first: String,
+        /// The first file's point count.
+        expected: usize,
+    },
+    /// A landmark file has no frames.
+    #[error("{path}: no frames")]
+    NoFrames {
+        /// The landmark file.
+        path: String,
+    },
+    /// Every frame is missing.
+    #[error(
+        "{path}: every one of its {frames} frames is missing (NaN); remove the utterance or track the face again"
+    )]
+    AllMissing {
+        /// The landmark file.
+        path: String,
+        /// Frame count.
+        frames: usize,
+    },
+    /// The alignment runs past the end of the motion.
+    #[error(
+        "{alignment}: the alignment ends at {end:.3} s, but {npy} has {frames} frames at {fps} fps ({duration:.3} s); is corpus.fps right?"
+    )]
+    TooLong {
+        /// The alignment file.
+        alignment: String,
+        /// The landmark file.
+        npy: String,
+        /// End of the alignment.
+        end: f64,
+        /// Frames of motion.
+        frames: usize,
+        /// Configured fps.
+        fps: f64,
+        /// Motion duration.
+        duration: f64,
+    },
+    /// The `--only` / holdout selection names an utterance the corpus lacks.
+    #[error("{path}: no utterance named {name:?}")]
+    UnknownUtterance {
+        /// The corpus directory.
+        path: String,
+        /// The missing name.
+        name: String,
+    },
+}
+
+/// One recorded utterance.
+#[derive(Debug, Clone)]
+pub struct Utterance {
+    /// The file stem, e.g. `bbaf2n`.
+    pub name: String,
+    /// The landmark file.
+    pub npy_path: PathBuf,
+    /// The alignment file.
+    pub alignment_path: PathBuf,
+    /// Landmarks `(T, P, 3)` in the corpus's convention; missing frames are NaN.
+    pub landmarks: LandmarkSeq,
+    /// The phone alignment.
+    pub phones: Alignment,
+    /// The words, when the alignment file has them.
+    pub words: Option<Vec<WordSegment>>,
+}
+
+/// A loaded corpus.
+#[derive(Debug, Clone)]
+pub struct Corpus {
+    /// The directory it came from.
+    pub root: PathBuf,
+    /// Landmarks per frame, the same for every utterance.
+    pub points: usize,
+    /// Utterances in name order.
+    pub utterances: Vec<Utterance>,
+}
+
+impl Corpus {
+    /// Total number of frames.
+    pub fn frames(&self) -> usize {
+        self.utterances.iter().map(|u| u.landmarks.frames()).sum()
+    }
+
+    /// Splits off the named utterances (e.g. a held-out set), returning `(rest, selected)`.
+    pub fn split(self, names: &[String]) -> Result<(Corpus, Corpus), CorpusError> {
+        for n in names {
+            if !self.utterances.iter().any(|u| &u.name == n) {
+                return Err(CorpusError::UnknownUtterance {
+                    path: self.root.display().to_string(),
+                    name: n.clone(),
+                });
+            }
+        }
+        let (selected, rest): (Vec<Utterance>, Vec<Utterance>) =
+            self.utterances.into_iter().partition(|u| names.contains(&u.name));
+        Ok((
+            Corpus { root: self.root.clone(), points: self.points, utterances: rest },
+            Corpus { root: self.root, points: self.points, utterances: selected },
+        ))
+    }
+}
+
+/// The landmark files of a corpus directory, in name order.
+pub fn list_utterances(dir: &Path) -> Result<Vec<PathBuf>, CorpusError> {
+    let sub = dir.join("utterances");
+    let base = if sub.is_dir() { sub } else { dir.to_path_buf() };
+    let entries = std::fs::read_dir(&base)
+        .map_err(|source| CorpusError::Io { path: base.display().to_string(), source })?;
+    let mut out = Vec::new();
+    for e in entries {
+        let e = e.map_err(|source| CorpusError::Io { path: base.display().to_string(), source })?;
+        let p = e.path();
+        if p.extension().is_some_and(|x| x == "npy") && p.is_file() {
+            out.push(p);
+        }
+    }
+    out.sort();
+    if out.is_empty() {
+        return Err(CorpusError::Empty { path: dir.display().to_string() });
+    }
+    Ok(out)
+}
+
+/// Finds the alignment file beside a landmark file.
+pub fn alignment_beside(npy: &Path) -> Result<PathBuf, CorpusError> {
+    for ext in ALIGNMENT_EXTENSIONS {
+        let p = npy.with_extension(ext);
+        if p.is_file() {
+            return Ok(p);
+        }
+    }
+    Err(CorpusError::MissingAlignment {
+        path: npy.display().to_string(),
+        looked_for: ALIGNMENT_EXTENSIONS.iter().map(|e| format!(".{e}")).collect::<Vec<_>>().join(", "),
+    })
+}
+
+/// Reads an alignment file of any supported format (by extension); TextGrids use `tier`.
+pub fn read_alignment(path: &Path, tier: &str) -> Result<(Alignment, Option<Vec<WordSegment>>), FormatError> {
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    match ext.as_str() {
+        "lab" => Ok((triseme_formats::read_htk_lab(path)?, None)),
+        "phn" => Ok((triseme_formats::read_timit_phn(path)?, None)),
+        "json" => {
+            let t = triseme_formats::read_json_alignment(path)?;
+            Ok((t.phones, t.words))
+        }
+        _ => {
+            let grid = triseme_formats::read_textgrid(path)?;
+            let phones = grid.alignment_from_tier(tier)?;
+            let words = grid.tier("words").and_then(|_| grid.words().ok());
+            Ok((phones, words))
+        }
+    }
+}
+
+/// Loads every utterance of `dir` (in parallel), validating what the build relies on.
+/// `progress` is called once per loaded utterance.
+pub fn load(dir: &Path, config: &CorpusConfig, progress: &(dyn Fn() + Sync)) -> Result<Corpus, CorpusError> {
+    let files = list_utterances(dir)?;
+    let loaded: Vec<Result<Utterance, CorpusError>> = files
+        .par_iter()
+        .map(|npy| {
+            let r = load_one(npy, config);
+            progress();
+            r
+        })
+        .collect();
+    let mut utterances = Vec::with_capacity(loaded.len());
+    for u in loaded {
+        utterances.push(u?);
+    }
+    let first = &utterances[0];
+    let points = first.landmarks.points();
+    for u in &utterances {
+        if u.landmarks.points() != points {
+            return Err(CorpusError::PointCount {
+                path: u.npy_path.display().to_string(),
+                found: u.landmarks.points(),
+                first: first.npy_path.display().to_string(),
+                expected: points,
+            });
+        }
+    }
+    Ok(Corpus { root: dir.to_path_buf(), points, utterances })
+}
+
+fn load_one(npy: &Path, config: &CorpusConfig) -> Result<Utterance, CorpusError> {
+    let landmarks = triseme_formats::read_npy_landmarks(npy)?;
+    let frames = landmarks.frames();
+    if frames == 0 || landmarks.points() == 0 {
+        return Err(CorpusError::NoFrames { path: npy.display().to_string() });
+    }
+    if (0..frames).all(|t| landmarks.is_missing(t)) {
+        return Err(CorpusError::AllMissing { path: npy.display().to_string(), frames });
+    }
+    let alignment_path = alignment_beside(npy)?;
+    let (phones, words) = read_alignment(&alignment_path, &config.phone_tier)?;
+    let phones = phones.merge_repeated_silence();
+    let duration = frames as f64 / config.fps;
+    if phones.end() > duration + config.alignment_slack {
+        return Err(CorpusError::TooLong {
+            alignment: alignment_path.display().to_string(),
+            npy: npy.display().to_string(),
+            end: phones.end(),
+            frames,
+            fps: config.fps,
+            duration,
+        });
+    }
+    let name = npy.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    Ok(Utterance { name, npy_path: npy.to_path_buf(), alignment_path, landmarks, phones, words })
+}

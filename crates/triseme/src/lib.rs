@@ -1,0 +1,21 @@
+//! The triseme facade: composes the stage crates into building a model from a corpus
+//! ([`build()`]), synthesising mouth motion for new utterances, and evaluating it.
+//!
+//! Design choice: this is the only crate that knows every stage. Each stage crate depends on
+//! `triseme-core` alone and exchanges plain data with the others through this crate, so a
+//! stage can be swapped without touching the rest.
+
+pub mod build;
+pub mod bundle;
+pub mod config;
+pub mod corpus;
+mod error;
+pub mod model;
+pub mod progress;
+
+pub use build::{BuildReport, build};
+pub use config::BuildConfig;
+pub use corpus::{Corpus, Utterance};
+pub use error::Error;
+pub use model::{Model, QuartetSource};
+pub use progress::{Progress, Quiet};

@@ -1,0 +1,151 @@
+//! The model: everything a build learns from a corpus, in one serialisable value, saved as a
+//! [`crate::bundle`].
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+use triseme_core::{Matrix, Phoneme, VisemeTable};
+use triseme_pca::Pca;
+use triseme_registration::Registrar;
+use triseme_selection::TriphoneDb;
+use triseme_viseme_model::{Coding, StarAxes};
+
+use crate::config::BuildConfig;
+use crate::{Error, bundle};
+
+/// Where a phoneme's quartet came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum QuartetSource {
+    /// Learned from the corpus's viseme samples.
+    Learned,
+    /// The corpus has no sample of it: the paper's reusable Table 1 quartet.
+    PaperTable1,
+    /// Neither: the neutral PIT quartet `0000`.
+    Pit,
+}
+
+/// The thinning step (paper §3, Fig. 4-right).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ThinningSummary {
+    /// The threshold k used.
+    pub threshold: f64,
+    /// Whether it was chosen at the knee of the decay curve (`false`: fixed in the config).
+    pub automatic: bool,
+    /// Samples before thinning (valid frames).
+    pub samples: usize,
+    /// Samples kept.
+    pub kept: usize,
+    /// The decay curve: thresholds.
+    pub curve_thresholds: Vec<f64>,
+    /// The decay curve: kept count at each threshold.
+    pub curve_kept: Vec<usize>,
+}
+
+/// The LLE step's diagnostics.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LleSummary {
+    /// The smallest non-zero eigenvalues of M.
+    pub eigenvalues: Vec<f64>,
+    /// Largest relative residual of the eigenpairs.
+    pub max_rel_residual: f64,
+    /// Which solver ran (human-readable).
+    pub solver: String,
+    /// Seconds per LLE stage, as the LLE crate reports them.
+    pub seconds: Vec<f64>,
+}
+
+/// A built model. Field order is the bundle's payload order.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Model {
+    /// The configuration it was built with, as TOML (kept as text: the configuration's
+    /// untagged enums need a self-describing format, which bincode is not).
+    pub config_toml: String,
+    /// Where the corpus was (as given to the build).
+    pub corpus: String,
+    /// Names of the utterances it was built from.
+    pub utterances: Vec<String>,
+    /// Landmarks per frame.
+    pub points: usize,
+    /// The registration (reference + configuration), to align new recordings the same way and
+    /// to map output back to the corpus's coordinate convention.
+    pub registrar: Registrar,
+    /// The mean aligned face (`3P`, reference frame): what the face outside the PCA region shows.
+    pub mean_face: Vec<f64>,
+    /// Landmark indices of the face PCA region.
+    pub face_region: Vec<usize>,
+    /// The face model (paper §2: 50 components of the mouth region).
+    pub face_pca: Pca,
+    /// Landmark indices of the lip points fed to the LLE (paper §3: nine points).
+    pub lip_region: Vec<usize>,
+    /// The lip model (27-D → 8-D).
+    pub lip_pca: Pca,
+    /// Thinning.
+    pub thinning: ThinningSummary,
+    /// LLE diagnostics.
+    pub lle: LleSummary,
+    /// LLE coordinates of the kept samples (the manifold, paper Fig. 3), one row each.
+    pub manifold: Matrix,
+    /// The phoneme heard at each kept sample (for colouring Fig. 3).
+    pub manifold_phonemes: Vec<Phoneme>,
+    /// Viseme samples in LLE space, per phoneme (paper Fig. 5).
+    pub viseme_samples: BTreeMap<Phoneme, Matrix>,
+    /// The star (paper Fig. 6).
+    pub star: StarAxes,
+    /// The coding behind the learned table (spreads per axis, scale, axis order).
+    pub coding: Coding,
+    /// The table learned from the corpus (phonemes with samples only).
+    pub learned: VisemeTable,
+    /// The table synthesis uses: learned, completed by fallbacks for every phoneme.
+    pub table: VisemeTable,
+    /// For every phoneme of `table`, where its quartet came from.
+    pub sources: BTreeMap<Phoneme, QuartetSource>,
+    /// Mean face coefficients of each phoneme's viseme samples (the paper's PCA-distance rule).
+    pub cluster_means: BTreeMap<Phoneme, Vec<f64>>,
+    /// The triphone database.
+    pub db: TriphoneDb,
+}
+
+impl Model {
+    /// The configuration it was built with.
+    pub fn config(&self) -> Result<BuildConfig, Error> {
+        Ok(BuildConfig::parse(&self.config_toml, "<model configuration>")?)
+    }
+
+    /// Saves the model as a bundle, atomically.
+    pub fn save(&self, path: &Path) -> Result<(), Error> {
+        Ok(bundle::write(path, self)?)
+    }
+
+    /// Loads a model bundle, checking magic, version, length and checksum.
+    pub fn load(path: &Path) -> Result<Model, Error> {
+        Ok(bundle::read(path)?)
+    }
+
+    /// The model as bundle bytes.
+    pub fn to_bytes(&self) -> Result<Vec<u8>, Error> {
+        Ok(bundle::encode(self)?)
+    }
+
+    /// A model from bundle bytes; `origin` names them in errors.
+    pub fn from_bytes(bytes: &[u8], origin: &str) -> Result<Model, Error> {
+        Ok(bundle::decode(bytes, origin)?)
+    }
+
+    /// The paper's Table 1 layout of the model's table: phonemes grouped by quartet.
+    pub fn table1(&self) -> String {
+        let mut out = String::new();
+        for (q, phonemes) in self.table.by_quartet() {
+            let names: Vec<String> = phonemes
+                .iter()
+                .map(|p| match self.sources.get(p) {
+                    Some(QuartetSource::Learned) | None => p.to_string(),
+                    Some(QuartetSource::PaperTable1) => format!("{p}†"),
+                    Some(QuartetSource::Pit) => format!("{p}‡"),
+                })
+                .collect();
+            out.push_str(&format!("{q}  {}\n", names.join(", ")));
+        }
+        out
+    }
+}
