@@ -26,20 +26,34 @@ pub struct NegativeCosine;
 
 /// `cos` of the angle between `a` and `b`, 0 when either is the zero vector.
 ///
-/// The three sums run strictly left to right: [`crate::lattice`]'s bulk kernel for this cost
-/// reproduces exactly these operations, so both give the same bits.
+/// Each of the three sums is a [`dot`]; [`crate::lattice`]'s bulk kernel for this cost uses the
+/// same [`dot`]s, so both give the same bits.
 pub(crate) fn cosine(a: &[f64], b: &[f64]) -> f64 {
     assert_eq!(a.len(), b.len(), "tangents of different dimension");
-    let (mut ab, mut aa, mut bb) = (0.0, 0.0, 0.0);
-    for (&x, &y) in a.iter().zip(b) {
-        ab += x * y;
-        aa += x * x;
-        bb += y * y;
-    }
+    let (aa, bb) = (dot(a, a), dot(b, b));
     if aa == 0.0 || bb == 0.0 {
         return 0.0;
     }
-    clamp_cos(ab / (aa.sqrt() * bb.sqrt()))
+    clamp_cos(dot(a, b) / (aa.sqrt() * bb.sqrt()))
+}
+
+/// The dot product in a fixed order: 8 lanes (lane `l` sums the coefficients `l, l + 8, …`
+/// left to right), then the lanes pairwise. Independent lanes let the compiler vectorise and
+/// hide the addition latency; the fixed order keeps it deterministic.
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    const L: usize = 8;
+    let mut acc = [0.0f64; L];
+    let (ca, cb) = (a.chunks_exact(L), b.chunks_exact(L));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for l in 0..L {
+            acc[l] += x[l] * y[l];
+        }
+    }
+    for (l, (&x, &y)) in ra.iter().zip(rb).enumerate() {
+        acc[l] += x * y;
+    }
+    ((acc[0] + acc[4]) + (acc[2] + acc[6])) + ((acc[1] + acc[5]) + (acc[3] + acc[7]))
 }
 
 /// Clamps rounding into `[−1, 1]`, keeping NaN.

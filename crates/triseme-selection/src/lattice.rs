@@ -64,7 +64,7 @@ use triseme_core::{ConcatenationCost, JoinPoint};
 #[cfg(doc)]
 use crate::NegativeCosine;
 use crate::SelectionError;
-use crate::concat::clamp_cos;
+use crate::concat::{clamp_cos, dot};
 
 /// One node of the lattice: a candidate's substitution cost and its join point.
 #[derive(Debug, Clone, Copy)]
@@ -79,7 +79,8 @@ pub struct Node<'a> {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct SearchOptions {
     /// Prune exactly (Lemmas 1–3 of [`crate::lattice`]) when the cost declares a range. On by
-    /// default; the result is identical either way.
+    /// default; the result is identical either way. (The bound inside
+    /// [`shortest_path_negative_cosine`]'s kernel is part of how it evaluates and stays on.)
     pub prune: bool,
     /// Keep only the `K` lowest-θ candidates per slot (a heuristic). Off by default.
     pub max_candidates: Option<NonZeroUsize>,
@@ -152,10 +153,11 @@ pub fn shortest_path<C: ConcatenationCost + ?Sized>(
 /// the first `H = 8` coefficients are computed together (vectorised across `k`). With `aₖ`, `b`
 /// the two tangents, the rest of the dot product is at most `‖aₖ,tail‖ · ‖b_tail‖`
 /// (Cauchy–Schwarz), so `cos αₖ ≤ uₖ = (headₖ + ‖aₖ,tail‖ ‖b_tail‖) / (‖aₖ‖ ‖b‖)` and
-/// `D[k] + φ(k, j) ≥ D[k] − clamp(uₖ)`. The predecessor with the smallest bound is evaluated
-/// fully first; every other one is evaluated only if its bound is within the margin of the best
-/// value found so far, and otherwise provably loses. A full evaluation continues the same
-/// left-to-right sums as [`NegativeCosine`]'s, so φ has the same bits.
+/// `D[k] + φ(k, j) ≥ D[k] − uₖ`. The predecessor with the smallest bound is evaluated fully
+/// first; every other one is evaluated only if its bound is within the margin of the best value
+/// found so far, and otherwise provably loses (rounding in the bound is far below the margin).
+/// A full evaluation uses the same fixed-order dot products as [`NegativeCosine`], with the
+/// norms computed once per node, so φ has the same bits.
 pub fn shortest_path_negative_cosine(
     slots: &[Vec<Node<'_>>],
     options: &SearchOptions,
@@ -362,13 +364,13 @@ struct CosineJoiner {
     head: usize,
     /// `head × n`, coefficient-major: the predecessors' first coefficients.
     head_t: Vec<f64>,
-    /// Per predecessor: `D`, `√(Σ a²)` with the sum left to right as in [`NegativeCosine`], its
-    /// reciprocal (0 for a zero tangent), and the norm of the tail beyond the head (0 likewise).
+    /// Per predecessor: `D`, `√(a·a)` with the dot product of [`NegativeCosine`], its reciprocal
+    /// (0 for a zero tangent), and the norm of the tail beyond the head (0 likewise).
     d: Vec<f64>,
     norm: Vec<f64>,
     inv_norm: Vec<f64>,
     tail: Vec<f64>,
-    /// Per predecessor, for the current node: the head's dot product, then the bound.
+    /// Per predecessor, for the current node: the dot product over the head, then the bound.
     dot: Vec<f64>,
     bound: Vec<f64>,
 }
@@ -389,10 +391,7 @@ impl Joiner for CosineJoiner {
             for (c, &x) in a[..self.head].iter().enumerate() {
                 self.head_t[c * n + q] = x;
             }
-            let mut aa = 0.0;
-            for &x in a {
-                aa += x * x;
-            }
+            let aa = dot(a, a);
             let tail2: f64 = a[self.head..].iter().map(|x| x * x).sum();
             let zero = aa == 0.0;
             self.d.push(prev_d[p]);
@@ -418,10 +417,7 @@ impl Joiner for CosineJoiner {
         let n = preds.len();
         let b = to.join.tangent;
         assert_eq!(b.len(), self.dim, "tangents of different dimension");
-        let mut bb = 0.0;
-        for &y in b {
-            bb += y * y;
-        }
+        let bb = dot(b, b);
         let d = &self.d[..n];
         if bb == 0.0 {
             // φ = −0 for every predecessor: the lowest D wins, ties to the lowest position.
@@ -437,18 +433,19 @@ impl Joiner for CosineJoiner {
         let inv_b = 1.0 / norm_b;
         let tail_b = b[self.head..].iter().map(|y| y * y).sum::<f64>().sqrt();
         // Head dot products, vectorised across predecessors, each summed left to right.
-        let dot = &mut self.dot[..n];
-        dot.fill(0.0);
+        let head = &mut self.dot[..n];
+        head.fill(0.0);
         for (c, &y) in b[..self.head].iter().enumerate() {
-            for (o, &x) in dot.iter_mut().zip(&self.head_t[c * n..(c + 1) * n]) {
+            for (o, &x) in head.iter_mut().zip(&self.head_t[c * n..(c + 1) * n]) {
                 *o += x * y;
             }
         }
         // Lower bounds of D[k] + φ(k, j) (a zero tangent gets D exactly, a NaN one NaN, which is
         // never pruned, so its error surfaces). The smallest is evaluated first.
         let bound = &mut self.bound[..n];
-        for q in 0..n {
-            bound[q] = d[q] - (dot[q] + self.tail[q] * tail_b) * (self.inv_norm[q] * inv_b);
+        let per_pred = d.iter().zip(head.iter()).zip(self.tail.iter().zip(&self.inv_norm));
+        for (o, ((&dq, &hq), (&tq, &iq))) in bound.iter_mut().zip(per_pred) {
+            *o = dq - (hq + tq * tail_b) * (iq * inv_b);
         }
         let mut first = 0;
         for q in 1..n {
@@ -457,18 +454,13 @@ impl Joiner for CosineJoiner {
             }
         }
         let (norm, inv_norm) = (&self.norm, &self.inv_norm);
-        let head = self.head;
         let mut exact = |q: usize| -> Result<f64, SelectionError> {
             stats.evaluations += 1;
             let phi = if inv_norm[q] == 0.0 && norm[q] == 0.0 {
                 -0.0
             } else {
                 let a = prev[prev_active[preds[q]]].join.tangent;
-                let mut ab = dot[q];
-                for (&x, &y) in a[head..].iter().zip(&b[head..]) {
-                    ab += x * y;
-                }
-                -clamp_cos(ab / (norm[q] * norm_b))
+                -clamp_cos(dot(a, b) / (norm[q] * norm_b))
             };
             if phi.is_finite() {
                 Ok(phi)
