@@ -422,6 +422,21 @@ impl TriphoneDb {
         let track = &self.utterances[e.utterance.index()];
         &track.coefficients()[e.first_frame as usize * self.dim..e.end_frame as usize * self.dim]
     }
+
+    /// An entry's frames `first_frame..end_frame` as a `f64` [`Matrix`] (one row per frame),
+    /// with the time in seconds at which the first of them begins (`first_frame / fps`) and the
+    /// frame rate: what a time-warping stage needs to cut the triphone out of its recording.
+    ///
+    /// # Panics
+    /// If `id` is out of range.
+    pub fn entry_frames(&self, id: EntryId) -> (Matrix, f64, f64) {
+        let e = &self.entries[id.index()];
+        let track = &self.utterances[e.utterance.index()];
+        let rows = (e.end_frame - e.first_frame) as usize;
+        let data = self.frames_of(id).iter().map(|&v| f64::from(v)).collect();
+        let m = Matrix::new(rows, self.dim, data).expect("entry frames are rows × dim");
+        (m, f64::from(e.first_frame) / track.fps(), track.fps())
+    }
 }
 
 /// Writes the unit tangent of `track` at `frame` into `out` (see [`TriphoneDb`]).

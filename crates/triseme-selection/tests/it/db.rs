@@ -66,8 +66,13 @@ fn frame_ranges_cover_the_spans_and_centre_frames_are_nearest_to_the_phone_start
         ]
     );
     for (i, e) in db.entries().iter().enumerate() {
-        let frames = db.frames_of(EntryId(i as u32));
+        let id = EntryId(i as u32);
+        let frames = db.frames_of(id);
         assert_eq!(frames.len(), (e.end_frame - e.first_frame) as usize * 2);
+        let (m, origin, fps) = db.entry_frames(id);
+        assert_eq!((m.rows(), m.cols(), fps), ((e.end_frame - e.first_frame) as usize, 2, FPS));
+        assert_eq!(origin, f64::from(e.first_frame) / FPS);
+        assert!(m.as_slice().iter().zip(frames).all(|(&a, &b)| a == f64::from(b)));
     }
 }
 
