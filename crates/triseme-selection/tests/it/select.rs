@@ -39,7 +39,8 @@ fn resynthesising_a_recorded_sequence_uses_exact_triphones_and_reports_the_costs
     }
     let sum: f64 = s.phi.iter().sum();
     assert!((s.total - sum).abs() < 1e-12);
-    // u1's circle has tangents 3 frames apart at most: the circle's pieces beat u2's still ones.
+    // Slot 1: u1's ⟨SIL,B,IH⟩ shares its centre frame (3) with slot 2's ⟨B,IH,N⟩, so their tangents
+    // are parallel (φ = −1); u2's copy sits on a still stretch (zero tangent, φ = 0).
     assert_eq!(s.slots[1].candidate.unit, Unit::Entry(EntryId(1)));
 }
 
