@@ -73,6 +73,8 @@ fn main() {
         let rec = text.lines().find(|l| l.starts_with("RESULT ")).unwrap_or_else(|| {
             panic!("child failed for N={n}: {}{}", text, String::from_utf8_lossy(&child.stderr))
         });
+        // The child's diagnostics (run times, FitReport) go to our stderr for the record.
+        eprint!("{}", String::from_utf8_lossy(&child.stderr));
         let f: Vec<&str> = rec.split_whitespace().collect();
         let (ours, peak_kib, solver) = (f[1].parse::<f64>().unwrap(), f[2].parse::<f64>().unwrap(), f[3]);
         let input = out.join(format!("star-{n}.npy"));

@@ -1,11 +1,11 @@
 //! The bottom eigenvectors of the sparse, positive semi-definite `M`: preconditioned LOBPCG
 //! (Knyazev 2001) with the constant null vector deflated explicitly.
 //!
-//! The same iteration runs with two preconditioners:
-//! - [`CholeskyPrecond`]: an exact solve with the sparse Cholesky factor of `M + τI` (faer,
-//!   AMD ordering), i.e. LOBPCG on the shift-and-invert operator. It converges in a handful of
-//!   iterations when the factor fits in memory.
-//! - [`crate::multilevel`]: an approximate inverse for sizes whose factor would not fit.
+//! The preconditioner is a [`Precond`]; the one in use is [`CholeskyPrecond`], an exact solve
+//! with the sparse Cholesky factor of `M + τI` (faer, AMD ordering), i.e. LOBPCG on the
+//! shift-and-invert operator, which converges in a handful of iterations. (A two-level
+//! approximate inverse was tried for sizes whose factor does not fit and failed; see
+//! `docs/lle.md`.)
 //!
 //! Every block is row-major `n × b` (`Vec<f64>`); dense products go through faer's matmul.
 //! After convergence the result is verified independently (orthonormality, residuals,
@@ -199,7 +199,7 @@ pub(crate) fn lobpcg(
     x = times(&x, b, c.as_ref());
     ax = times(&ax, b, c.as_ref());
     let mut theta = theta;
-    let mut p: Option<(Vec<f64>, Vec<f64>, usize)> = None;
+    let mut p: Option<(Vec<f64>, usize)> = None;
     let mut worst = f64::INFINITY;
     for iter in 0..opts.max_iter {
         // Residuals R = AX − X Θ.
@@ -229,7 +229,7 @@ pub(crate) fn lobpcg(
         let xw = times(&x, b, xtw.as_ref());
         w.par_iter_mut().zip(xw.par_iter()).for_each(|(a, c)| *a -= c);
         let (mut s, mut ms) = match &p {
-            Some((pp, _, pb)) => hcat(&[(&x, b), (&w, b), (pp, *pb)]),
+            Some((pp, pb)) => hcat(&[(&x, b), (&w, b), (pp, *pb)]),
             None => hcat(&[(&x, b), (&w, b)]),
         };
         ms = svqb(&mut s, ms, 1e-12)?;
@@ -245,16 +245,14 @@ pub(crate) fn lobpcg(
         let mut pn = xn.clone();
         let xx = times(&x, b, xtxn.as_ref());
         pn.par_iter_mut().zip(xx.par_iter()).for_each(|(a, c)| *a -= c);
-        let mut pb = b;
-        pb = svqb(&mut pn, pb, 1e-12).unwrap_or(0);
-        p = if pb > 0 { Some((pn, Vec::new(), pb)) } else { None };
+        let pb = svqb(&mut pn, b, 1e-12).unwrap_or(0);
+        p = if pb > 0 { Some((pn, pb)) } else { None };
         x = xn;
         ax = axn;
         theta = th[..b].to_vec();
         if theta.iter().any(|t| !t.is_finite()) {
             return Err(LleError::Numerical { stage: "LOBPCG", detail: "non-finite Ritz value".into() });
         }
-        let _ = iter;
     }
     Err(LleError::NoConvergence { iterations: opts.max_iter, residual: worst, tol: opts.tol })
 }

@@ -153,7 +153,10 @@ pub struct FitReport {
 pub struct LleEmbedding {
     points: Matrix,
     coordinates: Matrix,
+    /// The k-d tree over the anchor rows (all rows, or the subset of the subset route).
     index: KnnIndex,
+    /// Training rows the index holds (`None`: all of them, in order).
+    anchors: Option<Vec<usize>>,
     neighbors: usize,
     reg: f64,
     report: FitReport,
@@ -171,8 +174,10 @@ impl LleEmbedding {
     }
 
     /// Places `point` out of sample: its reconstruction weights on its `neighbors` nearest
-    /// training points (the same regularisation as the fit), applied to their coordinates.
-    /// A point equal to a training point gets that point's coordinates.
+    /// anchor points (the same regularisation as the fit), applied to their coordinates. The
+    /// anchors are all training points after a direct fit, and the subset after a subset fit
+    /// (so a training point outside the subset is placed exactly as the fit placed it). A point
+    /// equal to an anchor gets that anchor's coordinates.
     pub fn try_place(&self, point: &[f64]) -> Result<Vec<f64>, LleError> {
         if point.len() != self.points.cols() {
             return Err(LleError::WrongLength { expected: self.points.cols(), got: point.len() });
@@ -180,7 +185,9 @@ impl LleEmbedding {
         if let Some(col) = point.iter().position(|v| !v.is_finite()) {
             return Err(LleError::NonFinite { row: 0, col, value: point[col] });
         }
-        let nb = self.index.nearest(point, self.neighbors);
+        let row = |j: usize| self.anchors.as_ref().map_or(j, |a| a[j]);
+        let nb: Vec<(usize, f64)> =
+            self.index.nearest(point, self.neighbors).into_iter().map(|(j, d)| (row(j), d)).collect();
         let d = self.coordinates.cols();
         if nb.first().is_some_and(|n| n.1 == 0.0) {
             return Ok(self.coordinates.row(nb[0].0).to_vec());
@@ -356,6 +363,7 @@ impl Lle {
                     points: points.clone(),
                     coordinates,
                     index: graph.index,
+                    anchors: None,
                     neighbors: p.neighbors,
                     reg: p.reg,
                     report,
@@ -363,10 +371,7 @@ impl Lle {
             }
         }
         let sub = subset::solve(points, p, opts)?;
-        let t3 = Instant::now();
-        let index = KnnIndex::new(points)?;
-        let mut seconds = sub.seconds;
-        seconds[3] += t3.elapsed().as_secs_f64();
+        let seconds = sub.seconds;
         let report = FitReport {
             solver: sub.solver,
             eigenvalues: sub.result.values.clone(),
@@ -380,7 +385,8 @@ impl Lle {
         Ok(LleEmbedding {
             points: points.clone(),
             coordinates,
-            index,
+            index: sub.index,
+            anchors: Some(sub.rows),
             neighbors: p.neighbors,
             reg: p.reg,
             report,

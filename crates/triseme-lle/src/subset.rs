@@ -18,6 +18,7 @@ use triseme_core::Matrix;
 
 use crate::LleError;
 use crate::eigen::{self, EigenResult, LobpcgOptions};
+use crate::knn::KnnIndex;
 use crate::model::{self, LleParams, SolverUsed};
 use crate::weights;
 
@@ -36,6 +37,9 @@ pub(crate) struct SubsetFit {
     pub solver: SolverUsed,
     pub m_nnz: usize,
     pub seconds: [f64; 4],
+    /// The subset's rows and the k-d tree over them (the anchors of later placements).
+    pub rows: Vec<usize>,
+    pub index: KnnIndex,
 }
 
 /// Fits the subset and places all points.
@@ -88,5 +92,7 @@ pub(crate) fn solve(points: &Matrix, p: &LleParams, opts: LobpcgOptions) -> Resu
         solver: SolverUsed::Subset { subset_points: rows.len(), factor_nnz },
         m_nnz: graph.m.nnz(),
         seconds,
+        rows,
+        index: graph.index,
     })
 }

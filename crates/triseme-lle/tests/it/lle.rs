@@ -154,6 +154,11 @@ fn subset_route_places_everyone() {
             assert!((g - if a == b { 1.0 } else { 0.0 }).abs() < 1e-8);
         }
     }
+    // Placing the training points again reproduces the fit (anchors are the subset).
+    let again = fit.place_all(&pts).unwrap();
+    for (a, b) in again.as_slice().iter().zip(fit.coordinates().as_slice()) {
+        assert!((a - b).abs() <= 1e-12 * b.abs().max(1.0), "{a} vs {b}");
+    }
     // Auto picks the subset route above direct_max_points.
     let auto = LleParams { direct_max_points: 5000, subset_points: 2000, ..params() };
     let fit = auto.validate().unwrap().fit(&pts).unwrap();
