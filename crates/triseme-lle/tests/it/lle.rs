@@ -215,3 +215,40 @@ fn works_through_the_embedding_trait() {
     let lle = LleParams { dim: 2, ..params() }.validate().unwrap();
     assert_eq!(embed(&lle, &sheet(300, 6)), 2);
 }
+
+#[test]
+fn a_few_exact_duplicates_are_fine() {
+    // Repeated frames are common in recorded data: duplicate every 10th point once.
+    let base = sheet(400, 7);
+    let mut rows: Vec<Vec<f64>> = base.iter_rows().map(|r| r.to_vec()).collect();
+    rows.extend(base.iter_rows().step_by(10).map(|r| r.to_vec()));
+    let pts = Matrix::from_rows(&rows);
+    let fit = params().validate().unwrap().fit(&pts).unwrap();
+    assert!(fit.report().orthonormality < 1e-10);
+    // Duplicates get (numerically) the same coordinates.
+    for (j, i) in (0..400).step_by(10).enumerate() {
+        let a = fit.coordinates().row(i);
+        let b = fit.coordinates().row(400 + j);
+        let diff = a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+        assert!(diff < 1e-3, "row {i} and its duplicate differ by {diff}");
+    }
+}
+
+#[test]
+fn repeated_eigenvalues_of_a_symmetric_grid() {
+    // A regular 24 × 24 grid: its symmetries give (nearly, after a 1e-7 jitter that breaks
+    // the k-NN ties) repeated eigenvalues, where Lanczos-type solvers are known to hang or
+    // return duplicated vectors (shared/CRATES.md).
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let rows: Vec<[f64; 2]> = (0..24 * 24)
+        .map(|i| [(i % 24) as f64 + 1e-7 * rng.random::<f64>(), (i / 24) as f64 + 1e-7 * rng.random::<f64>()])
+        .collect();
+    let pts = Matrix::from_rows(&rows);
+    let fit = params().validate().unwrap().fit(&pts).unwrap();
+    let (vals, _) = dense_lle(&pts, 6, 6, 1e-3);
+    let ours = &fit.report().eigenvalues;
+    for (a, b) in ours.iter().zip(&vals) {
+        assert!((a - b).abs() <= 1e-6 * b.abs().max(1e-12), "ours {ours:?} dense {vals:?}");
+    }
+    assert!(fit.report().orthonormality < 1e-10);
+}
