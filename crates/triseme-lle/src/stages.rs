@@ -1,6 +1,6 @@
 //! The fit's stages one by one, for benchmarks and for comparing a stage in isolation.
 //!
-//! [`crate::Lle::fit`] is the normal entry point; these functions expose its pieces with the
+//! `Lle::fit` (the [`triseme_core::Embedding`] implementation of [`crate::Lle`]) is the normal entry point; these functions expose its pieces with the
 //! same validation (a [`CostMatrix`] is the k-NN graph, the local weights and `M`).
 
 use triseme_core::Matrix;
