@@ -3,7 +3,11 @@
 //! ```text
 //! cargo run --release -p triseme-lle --example bench_vs_sklearn -- [--sizes 2k,17k,50k,200k,1m]
 //!     [--runs 3] [--sklearn auto|never|force] [--out DIR] [--seed 42] [--noise 0.01]
+//!     [--input POINTS.npy]
 //! ```
+//!
+//! With `--input`, the points come from that N × D NPY file (f64 or f32, C order) instead of
+//! the star generator, and `--sizes` is ignored.
 //!
 //! For each size it generates the deterministic star set (`triseme-synthetic`), writes it to
 //! `DIR/star-N.npy`, fits our LLE (median of `--runs` runs up to 50k points, one run above),
@@ -43,13 +47,18 @@ fn main() {
     let noise: f64 = arg(&args, "--noise").map_or(0.01, |s| s.parse().expect("noise"));
     let out = PathBuf::from(arg(&args, "--out").unwrap_or_else(|| "target/bench-lle".into()));
     std::fs::create_dir_all(&out).expect("create output directory");
+    let input = arg(&args, "--input");
     if let Some(n) = arg(&args, "--only") {
         let runs: usize = arg(&args, "--runs").map_or(3, |s| s.parse().expect("runs"));
-        run_one(parse_size(&n), runs, seed, noise, &out);
+        run_one(parse_size(&n), runs, seed, noise, &out, input.as_deref());
         return;
     }
-    let sizes: Vec<usize> =
-        arg(&args, "--sizes").unwrap_or_else(|| "2k,17k,50k".into()).split(',').map(parse_size).collect();
+    let sizes: Vec<usize> = match &input {
+        Some(path) => vec![read_npy(Path::new(path)).rows()],
+        None => {
+            arg(&args, "--sizes").unwrap_or_else(|| "2k,17k,50k".into()).split(',').map(parse_size).collect()
+        }
+    };
     let runs = arg(&args, "--runs").unwrap_or_else(|| "3".into());
     let mode = arg(&args, "--sklearn").unwrap_or_else(|| "auto".into());
     let have_sklearn = mode != "never"
@@ -67,6 +76,7 @@ fn main() {
         let child = Command::new(&exe)
             .args(["--only", &n.to_string(), "--runs", &runs, "--seed", &seed.to_string()])
             .args(["--noise", &noise.to_string(), "--out", out.to_str().expect("utf-8 path")])
+            .args(input.iter().flat_map(|p| ["--input".to_string(), p.clone()]))
             .output()
             .expect("run child");
         let text = String::from_utf8_lossy(&child.stdout).to_string();
@@ -105,10 +115,15 @@ fn main() {
     }
 }
 
-fn run_one(n: usize, runs: usize, seed: u64, noise: f64, out: &Path) {
-    let mut cfg = StarConfig::new(n, seed);
-    cfg.noise = noise;
-    let points = star::points(&cfg).expect("star config");
+fn run_one(n: usize, runs: usize, seed: u64, noise: f64, out: &Path, input: Option<&str>) {
+    let points = match input {
+        Some(path) => read_npy(Path::new(path)),
+        None => {
+            let mut cfg = StarConfig::new(n, seed);
+            cfg.noise = noise;
+            star::points(&cfg).expect("star config")
+        }
+    };
     write_npy(&out.join(format!("star-{n}.npy")), &points);
     let lle = LleParams::default().validate().expect("default parameters");
     let runs = if n <= 50_000 { runs.max(1) } else { 1 };
