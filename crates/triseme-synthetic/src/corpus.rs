@@ -76,6 +76,10 @@ pub struct CorpusConfig {
     pub noise_px: f64,
     /// Relative jitter of a target's position along its branch (standard deviation).
     pub target_jitter: f64,
+    /// Standard deviation of the admixture of the other deformation modes at a target, so
+    /// branches are thin cigars rather than lines (one-dimensional branches make LLE's local
+    /// weights ill-posed; recorded mouths are never exactly one-dimensional either).
+    pub thickness: f64,
     /// Probability that a mid-utterance silence visits the rare fifth branch.
     pub rare_visit: f64,
     /// Apply a slow random head motion per utterance.
@@ -97,6 +101,7 @@ impl CorpusConfig {
             amplitude_px: 6.0,
             noise_px: 0.1,
             target_jitter: 0.04,
+            thickness: 0.0,
             rare_visit: 0.5,
             head_motion: true,
         }
@@ -123,6 +128,7 @@ impl CorpusConfig {
             ("amplitude_px", self.amplitude_px),
             ("noise_px", self.noise_px + 1.0),
             ("target_jitter", self.target_jitter + 1.0),
+            ("thickness", self.thickness + 1.0),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return bad(name, v.to_string(), "positive (noise and jitter ≥ 0)");
@@ -157,9 +163,12 @@ pub struct SyntheticUtterance {
 struct StarPoint {
     branch: usize,
     position: f64,
+    /// Small admixture of the other deformation modes (scaled by `position`): real arms are
+    /// not infinitely thin lines.
+    mix: [f64; 5],
 }
 
-const CENTRE: StarPoint = StarPoint { branch: 0, position: 0.0 };
+const CENTRE: StarPoint = StarPoint { branch: 0, position: 0.0, mix: [0.0; 5] };
 
 /// Fractions of occurrences at each tip for planted digits `d` (before the global factor).
 fn raw_fractions(d: [u8; 4]) -> [f64; 4] {
@@ -254,18 +263,26 @@ fn ease(u: f64) -> f64 {
 /// The star point at fraction `u` of the way from `a` to `b`, through the centre when the
 /// branches differ.
 fn path(a: StarPoint, b: StarPoint, u: f64) -> StarPoint {
+    let at = |p: StarPoint, position: f64| StarPoint { branch: p.branch, position, mix: p.mix };
     if a.position == 0.0 {
-        return StarPoint { branch: b.branch, position: b.position * ease(u) };
+        return at(b, b.position * ease(u));
     }
-    if b.position == 0.0 || a.branch == b.branch {
-        let target = if b.position == 0.0 { 0.0 } else { b.position };
-        return StarPoint { branch: a.branch, position: a.position + (target - a.position) * ease(u) };
+    if b.position == 0.0 {
+        return at(a, a.position * (1.0 - ease(u)));
+    }
+    if a.branch == b.branch {
+        let e = ease(u);
+        let mut mix = [0.0; 5];
+        for (m, (x, y)) in mix.iter_mut().zip(a.mix.iter().zip(&b.mix)) {
+            *m = x + (y - x) * e;
+        }
+        return StarPoint { branch: a.branch, position: a.position + (b.position - a.position) * e, mix };
     }
     let split = a.position / (a.position + b.position);
     if u < split {
-        StarPoint { branch: a.branch, position: a.position * (1.0 - ease(u / split)) }
+        at(a, a.position * (1.0 - ease(u / split)))
     } else {
-        StarPoint { branch: b.branch, position: b.position * ease((u - split) / (1.0 - split)) }
+        at(b, b.position * ease((u - split) / (1.0 - split)))
     }
 }
 
@@ -397,7 +414,17 @@ pub fn generate(cfg: &CorpusConfig) -> Result<Vec<SyntheticUtterance>, CorpusErr
             targets.push(if pick == 4 {
                 CENTRE
             } else {
-                StarPoint { branch: pick, position: (1.0 + cfg.target_jitter * gauss(&mut rng)).max(0.5) }
+                let mut mix = [0.0; 5];
+                for (j, m) in mix.iter_mut().enumerate() {
+                    if j != pick {
+                        *m = cfg.thickness * gauss(&mut rng);
+                    }
+                }
+                StarPoint {
+                    branch: pick,
+                    position: (1.0 + cfg.target_jitter * gauss(&mut rng)).max(0.5),
+                    mix,
+                }
             });
         }
         // Rare-branch visits in the middle of non-initial silences.
@@ -438,14 +465,21 @@ pub fn generate(cfg: &CorpusConfig) -> Result<Vec<SyntheticUtterance>, CorpusErr
                 // the centre; the onset targets are untouched.
                 let bump = (PI * ((u - 0.2) / 0.6).clamp(0.0, 1.0)).sin().powi(2) * amp;
                 if bump > sp.position {
-                    sp = StarPoint { branch: 4, position: bump };
+                    sp = StarPoint { branch: 4, position: bump, mix: [0.0; 5] };
                 }
             }
             let w = if duration > 0.0 { time / duration } else { 0.0 };
             let lerp = |a: [f64; 2]| a[0] + (a[1] - a[0]) * w;
             let (rot_z, rot_y, dx, dy, s) = (lerp(rz), lerp(ry), lerp(tx), lerp(ty), lerp(sc));
             for (vi, v) in cfg.base_face.iter().enumerate() {
-                let d = fields[sp.branch][vi];
+                let mut d = fields[sp.branch][vi];
+                for (j, m) in sp.mix.iter().enumerate() {
+                    if *m != 0.0 {
+                        for k in 0..3 {
+                            d[k] += m * fields[j][vi][k];
+                        }
+                    }
+                }
                 let p = [v[0] + d[0] * sp.position, v[1] + d[1] * sp.position, v[2] + d[2] * sp.position];
                 // Rotate (about y, then z), scale, project to pixels.
                 let (cy, sy) = (rot_y.cos(), rot_y.sin());

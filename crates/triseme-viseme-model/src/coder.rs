@@ -94,12 +94,23 @@ pub struct StarCoder {
     pub max_digit: u8,
     /// Axis order rule.
     pub order: AxisOrder,
+    /// Only phonemes with at least this many samples set the normalisation (the largest
+    /// weighted spread becomes `Q`); rarer ones are scaled the same way and clamped at `Q`.
+    /// The paper normalises by the maximum over all phonemes, which lets a phoneme seen a
+    /// dozen times decide every other quartet. When no phoneme has enough samples, all count.
+    pub scale_min_samples: usize,
 }
 
 impl StarCoder {
     /// A coder with the paper's defaults (`Q = 6`, participation-ratio weighting).
     pub fn new(star: StarAxes, order: AxisOrder) -> StarCoder {
-        StarCoder { star, weighting: Weighting::default(), max_digit: Quartet::MAX_DIGIT, order }
+        StarCoder {
+            star,
+            weighting: Weighting::default(),
+            max_digit: Quartet::MAX_DIGIT,
+            order,
+            scale_min_samples: 30,
+        }
     }
 
     /// Codes every phoneme with at least one sample and returns the spreads behind it.
@@ -173,7 +184,12 @@ impl StarCoder {
             );
         }
 
-        let max = spreads.values().flat_map(|s| s.weighted).fold(0.0f64, f64::max);
+        let frequent = spreads.values().any(|s| s.samples >= self.scale_min_samples);
+        let max = spreads
+            .values()
+            .filter(|s| !frequent || s.samples >= self.scale_min_samples)
+            .flat_map(|s| s.weighted)
+            .fold(0.0f64, f64::max);
         if max <= 0.0 || !max.is_finite() {
             return Err(VisemeModelError::NoStar {
                 reason: "every viseme sample lies at the centre".to_owned(),

@@ -15,7 +15,7 @@ mod coder;
 mod star;
 
 pub use coder::{AxisOrder, AxisSpread, Coding, StarCoder, Weighting};
-pub use star::{Branch, Projection, StarAxes, StarParams};
+pub use star::{Branch, BranchStrategy, Projection, ShellMetric, StarAxes, StarParams};
 use triseme_core::Phoneme;
 
 /// Why a viseme model could not be built.

@@ -33,6 +33,37 @@ pub struct StarParams {
     pub extremity_quantile: f64,
     /// k-means restarts (k-means++ seeding from a fixed seed); the best clustering wins.
     pub restarts: usize,
+    /// Inner radii (as quantiles of the distances from the centre) tried when looking for
+    /// branches as connected pieces of the outer shell; see [`StarAxes::fit`].
+    pub shell_quantiles: Vec<f64>,
+    /// Neighbours per point in the shell's k-NN graph.
+    pub graph_neighbors: usize,
+    /// At most this many shell points (an even stride) are used to find the branches.
+    pub max_shell_points: usize,
+    /// How branches are found (see [`StarAxes::fit`]).
+    pub strategy: BranchStrategy,
+}
+
+/// How [`StarAxes::fit`] finds the branches.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum BranchStrategy {
+    /// Try every finder below and keep the star that explains the most of the points
+    /// (the largest [`StarAxes::explained`]).
+    Auto,
+    /// Connected pieces of the outer shell, "outer" measured by this metric.
+    Pieces(ShellMetric),
+    /// Merged spherical k-means clusters of the outer points' directions.
+    Directions,
+}
+
+/// How the distance from the centre is measured when looking for branches.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ShellMetric {
+    /// Straight-line distance in the embedding.
+    Euclidean,
+    /// Distance along the k-NN graph: an arm that LLE folds back towards the centre still
+    /// leads away from it along the graph.
+    Geodesic,
 }
 
 impl Default for StarParams {
@@ -44,8 +75,12 @@ impl Default for StarParams {
             centre_bandwidth: 0.25,
             outer_quantile: 0.5,
             trim_quantile: 0.995,
-            extremity_quantile: 0.9,
+            extremity_quantile: 0.8,
             restarts: 10,
+            shell_quantiles: vec![0.5, 0.6, 0.7, 0.8, 0.9],
+            graph_neighbors: 8,
+            max_shell_points: 12000,
+            strategy: BranchStrategy::Auto,
         }
     }
 }
@@ -77,6 +112,18 @@ impl StarParams {
         }
         if self.restarts == 0 {
             return bad("restarts", "0".into());
+        }
+        if self.shell_quantiles.iter().any(|q| !(0.0..self.trim_quantile).contains(q)) {
+            return bad(
+                "shell_quantiles",
+                format!("{:?} (each in [0, trim_quantile))", self.shell_quantiles),
+            );
+        }
+        if self.graph_neighbors == 0 {
+            return bad("graph_neighbors", "0".into());
+        }
+        if self.max_shell_points < 10 * self.keep {
+            return bad("max_shell_points", self.max_shell_points.to_string());
         }
         Ok(())
     }
@@ -120,15 +167,21 @@ impl StarAxes {
     /// * **Centre:** the mode of the points' density, found by Gaussian mean shift started at
     ///   the coordinate-wise median (the paper: "the central region of the star holds neutral
     ///   mouth configurations", i.e. the densest region).
-    /// * **Branches:** the directions `(x − c)/|x − c|` of the points between the
-    ///   `outer_quantile` and the `trim_quantile` of distances are clustered by spherical
-    ///   k-means into `clusters` groups (k-means++ seeding, `restarts` runs from a fixed seed,
-    ///   the lowest total `1 − cos` wins); clusters whose mean directions agree within
-    ///   `merge_cosine` are merged into one branch; the `keep` most populated branches become
-    ///   the axes, in order of decreasing population (callers may reorder, see
-    ///   [`StarAxes::reordered`]).
-    /// * **Extremities:** per branch, the point on its mean direction at the
-    ///   `extremity_quantile` of its points' projections.
+    /// * **Branches**, first as *connected pieces of the outer shell*: for each inner radius
+    ///   in `shell_quantiles`, the points between it and the `trim_quantile` radius are linked
+    ///   to their `graph_neighbors` nearest shell points; once the centre is cut out, each arm
+    ///   of a star is one connected piece, however it bends (LLE bends arms). The radius giving
+    ///   the most pieces of at least `max(20, 2 %)` of the shell wins (the smallest on a tie).
+    ///   When fewer than `keep` pieces exist at every radius (a blob rather than a star, as on
+    ///   some real data), the directions `(x − c)/|x − c|` of the shell beyond the
+    ///   `outer_quantile` are clustered instead by spherical k-means into `clusters` groups
+    ///   (k-means++ seeding, `restarts` runs from a fixed seed, the lowest total `1 − cos`
+    ///   wins), merging clusters whose mean directions agree within `merge_cosine`. Either way
+    ///   the `keep` most populated branches become the axes, in order of decreasing population
+    ///   (callers may reorder, see [`StarAxes::reordered`]).
+    /// * **Extremities:** per branch, the point on its mean direction (the mean of its points'
+    ///   offsets from the centre, normalised) at the `extremity_quantile` of its points'
+    ///   projections.
     pub fn fit(points: &Matrix, params: &StarParams) -> Result<StarAxes, VisemeModelError> {
         params.validate()?;
         let n = points.rows();
@@ -145,69 +198,79 @@ impl StarAxes {
         }
         let centre = find_centre(points, params.centre_bandwidth);
 
-        // Directions of the outer (but not far-flung) points.
         let dists: Vec<f64> = points.iter_rows().map(|r| norm(&sub(r, &centre))).collect();
-        let inner = quantile(&dists, params.outer_quantile);
         let outer_cut = quantile(&dists, params.trim_quantile);
-        let outer: Vec<usize> =
-            (0..n).filter(|&i| dists[i] > inner && dists[i] <= outer_cut && dists[i] > 0.0).collect();
-        if outer.len() < params.clusters * 3 {
-            return Err(VisemeModelError::NoStar {
-                reason: format!("only {} points lie away from the centre", outer.len()),
-            });
-        }
-        let dirs: Vec<Vec<f64>> =
-            outer.iter().map(|&i| scale(&sub(points.row(i), &centre), 1.0 / dists[i])).collect();
-        let labels = spherical_kmeans(&dirs, params.clusters, params.restarts);
-
-        // Clusters, most populated first, merged when their directions agree.
-        let mut clusters: Vec<(Vec<usize>, Vec<f64>)> = (0..params.clusters)
-            .filter_map(|c| {
-                let members: Vec<usize> = (0..outer.len()).filter(|&j| labels[j] == c).collect();
-                if members.is_empty() {
-                    return None;
+        let strategies: &[BranchStrategy] = match params.strategy {
+            BranchStrategy::Auto => &[
+                BranchStrategy::Pieces(ShellMetric::Geodesic),
+                BranchStrategy::Pieces(ShellMetric::Euclidean),
+                BranchStrategy::Directions,
+            ],
+            ref one => std::slice::from_ref(one),
+        };
+        let mut best: Option<(f64, StarAxes)> = None;
+        let mut last_error = None;
+        for &strategy in strategies {
+            let branches = match strategy {
+                BranchStrategy::Pieces(metric) => {
+                    match shell_pieces(points, &centre, &dists, outer_cut, metric, params) {
+                        Some(pieces) => pieces_to_branches(points, &centre, pieces, params),
+                        None => continue,
+                    }
                 }
-                let dir = normalize(&mean_rows(members.iter().map(|&j| dirs[j].as_slice()), dim));
-                Some((members, dir))
-            })
-            .collect();
-        clusters.sort_by(|a, b| {
-            b.0.len().cmp(&a.0.len()).then_with(|| a.1.partial_cmp(&b.1).unwrap_or(std::cmp::Ordering::Equal))
-        });
-        let mut merged: Vec<(Vec<usize>, Vec<f64>)> = Vec::new();
-        for (members, dir) in clusters {
-            match merged.iter_mut().find(|(_, d)| dot(d, &dir) > params.merge_cosine) {
-                Some((m, d)) => {
-                    m.extend(members);
-                    *d = normalize(&mean_rows(m.iter().map(|&j| dirs[j].as_slice()), dim));
-                }
-                None => merged.push((members, dir)),
+                _ => match direction_clusters(points, &centre, &dists, outer_cut, params) {
+                    Ok(clusters) => clusters_to_branches(points, &centre, clusters, params),
+                    Err(e) => {
+                        last_error = Some(e);
+                        continue;
+                    }
+                },
+            };
+            if branches.len() < params.keep {
+                last_error = Some(VisemeModelError::NoStar {
+                    reason: format!("found {} branches, need {}", branches.len(), params.keep),
+                });
+                continue;
+            }
+            let mut branches = branches;
+            let dropped = branches.split_off(params.keep);
+            if let Some(i) = branches.iter().position(|b| norm(&sub(&b.extremity, &centre)) <= 1e-12) {
+                last_error =
+                    Some(VisemeModelError::NoStar { reason: format!("axis {} has zero length", i + 1) });
+                continue;
+            }
+            let star = StarAxes { centre: centre.clone(), axes: branches, dropped };
+            let score = star.explained_within(points, outer_cut);
+            if best.as_ref().is_none_or(|(b, _)| score > *b) {
+                best = Some((score, star));
             }
         }
-        merged.sort_by(|a, b| {
-            b.0.len().cmp(&a.0.len()).then_with(|| a.1.partial_cmp(&b.1).unwrap_or(std::cmp::Ordering::Equal))
-        });
-
-        let mut branches: Vec<Branch> = Vec::with_capacity(merged.len());
-        for (members, dir) in &merged {
-            let proj: Vec<f64> =
-                members.iter().map(|&j| dot(&sub(points.row(outer[j]), &centre), dir)).collect();
-            let tip = quantile(&proj, params.extremity_quantile);
-            let extremity: Vec<f64> = centre.iter().zip(dir).map(|(c, d)| c + tip * d).collect();
-            branches.push(Branch { extremity, population: members.len() });
-        }
-        if branches.len() < params.keep {
-            return Err(VisemeModelError::NoStar {
-                reason: format!("found {} branches, need {}", branches.len(), params.keep),
-            });
-        }
-        let dropped = branches.split_off(params.keep);
-        for (i, b) in branches.iter().enumerate() {
-            if norm(&sub(&b.extremity, &centre)) <= 1e-12 {
-                return Err(VisemeModelError::NoStar { reason: format!("axis {} has zero length", i + 1) });
+        match best {
+            Some((_, star)) => Ok(star),
+            None => {
+                Err(last_error.unwrap_or(VisemeModelError::NoStar { reason: "no branches found".into() }))
             }
         }
-        Ok(StarAxes { centre, axes: branches, dropped })
+    }
+
+    /// How much of the points' spread around the centre the star explains:
+    /// `1 − Σ d(x, star)² / Σ |x − c|²` over the points within the `trim_quantile` radius
+    /// (`d` = distance to the closest axis segment). 1 for points exactly on the axes.
+    pub fn explained(&self, points: &Matrix, params: &StarParams) -> f64 {
+        let dists: Vec<f64> = points.iter_rows().map(|r| norm(&sub(r, &self.centre))).collect();
+        self.explained_within(points, quantile(&dists, params.trim_quantile))
+    }
+
+    fn explained_within(&self, points: &Matrix, radius: f64) -> f64 {
+        let (mut residual, mut total) = (0.0, 0.0);
+        for x in points.iter_rows() {
+            let r2 = norm2(&sub(x, &self.centre));
+            if r2.sqrt() <= radius {
+                residual += self.project(x).distance.powi(2);
+                total += r2;
+            }
+        }
+        if total > 0.0 { 1.0 - residual / total } else { 0.0 }
     }
 
     /// The same star with its axes in the order `order` (`order[k]` = old index of new axis `k`).
@@ -246,6 +309,265 @@ impl StarAxes {
         }
         best
     }
+}
+
+/// Branches as connected pieces of the outer shell of the k-NN graph (see
+/// [`StarAxes::fit`]), most populated first; `None` when no shell gives `keep` pieces.
+///
+/// "Outer" is measured by the *geodesic* distance from the centre along the graph, not by the
+/// Euclidean radius: LLE bends arms and can fold one back towards the centre, but along the
+/// graph an arm still leads away from it, so cutting out a geodesic ball leaves every arm in
+/// one piece.
+fn shell_pieces(
+    points: &Matrix,
+    centre: &[f64],
+    dists: &[f64],
+    outer_cut: f64,
+    metric: ShellMetric,
+    params: &StarParams,
+) -> Option<Vec<Vec<usize>>> {
+    let n = points.rows();
+    let mut nodes: Vec<usize> = (0..n).filter(|&i| dists[i] <= outer_cut).collect();
+    if nodes.len() > params.max_shell_points {
+        let stride = nodes.len().div_ceil(params.max_shell_points);
+        nodes = nodes.into_iter().step_by(stride).collect();
+    }
+    if nodes.len() < 10 * params.keep {
+        return None;
+    }
+    let m = nodes.len();
+    let k = params.graph_neighbors.min(m - 1);
+    // Symmetric k-NN graph with Euclidean edge lengths.
+    let mut adjacency: Vec<Vec<(usize, f64)>> = vec![Vec::new(); m];
+    for a in 0..m {
+        let mut d: Vec<(f64, usize)> = (0..m)
+            .filter(|&b| b != a)
+            .map(|b| (norm2(&sub(points.row(nodes[a]), points.row(nodes[b]))), b))
+            .collect();
+        d.select_nth_unstable_by(k - 1, |x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+        for &(d2, b) in &d[..k] {
+            let w = d2.sqrt();
+            adjacency[a].push((b, w));
+            adjacency[b].push((a, w));
+        }
+    }
+    // Geodesic distance from the node nearest the centre (Dijkstra); replaced by the
+    // Euclidean radius below when that is the chosen metric.
+    let source = (0..m)
+        .min_by(|&a, &b| {
+            norm2(&sub(points.row(nodes[a]), centre)).total_cmp(&norm2(&sub(points.row(nodes[b]), centre)))
+        })
+        .expect("at least one node");
+    let mut geo = vec![f64::INFINITY; m];
+    geo[source] = 0.0;
+    let mut heap = std::collections::BinaryHeap::new();
+    heap.push(std::cmp::Reverse((OrdF64(0.0), source)));
+    while let Some(std::cmp::Reverse((OrdF64(d), a))) = heap.pop() {
+        if d > geo[a] {
+            continue;
+        }
+        for &(b, w) in &adjacency[a] {
+            let nd = d + w;
+            if nd < geo[b] {
+                geo[b] = nd;
+                heap.push(std::cmp::Reverse((OrdF64(nd), b)));
+            }
+        }
+    }
+    if metric == ShellMetric::Euclidean {
+        for (g, &node) in geo.iter_mut().zip(&nodes) {
+            *g = dists[node];
+        }
+    }
+    let reachable: Vec<f64> = geo.iter().copied().filter(|g| g.is_finite()).collect();
+    let mut quantiles = params.shell_quantiles.clone();
+    quantiles.sort_by(f64::total_cmp);
+    let mut best: Option<Vec<Vec<usize>>> = None;
+    for q in quantiles {
+        let cut = quantile(&reachable, q);
+        let inside: Vec<bool> = geo.iter().map(|&g| g.is_finite() && g > cut).collect();
+        let members = inside.iter().filter(|&&x| x).count();
+        let mut parent: Vec<usize> = (0..m).collect();
+        fn root(parent: &mut [usize], mut a: usize) -> usize {
+            while parent[a] != a {
+                parent[a] = parent[parent[a]];
+                a = parent[a];
+            }
+            a
+        }
+        for a in 0..m {
+            if !inside[a] {
+                continue;
+            }
+            for &(b, _) in &adjacency[a] {
+                if inside[b] {
+                    let (ra, rb) = (root(&mut parent, a), root(&mut parent, b));
+                    if ra != rb {
+                        parent[ra.max(rb)] = ra.min(rb);
+                    }
+                }
+            }
+        }
+        let mut groups: std::collections::BTreeMap<usize, Vec<usize>> = std::collections::BTreeMap::new();
+        for (a, _) in inside.iter().enumerate().filter(|(_, inside)| **inside) {
+            let r = root(&mut parent, a);
+            groups.entry(r).or_default().push(a);
+        }
+        let min_size = 20usize.max(members / 50);
+        let mut pieces: Vec<Vec<usize>> = groups.into_values().filter(|g| g.len() >= min_size).collect();
+        pieces.sort_by(|a, b| b.len().cmp(&a.len()).then(a[0].cmp(&b[0])));
+        if best.as_ref().is_none_or(|b| pieces.len() > b.len()) {
+            // Keep each piece's geodesic tip (its farthest `1 − extremity_quantile` share)
+            // first, so the caller's extremity is where the arm ends along the graph.
+            let with_tips: Vec<Vec<usize>> = pieces
+                .into_iter()
+                .map(|piece| {
+                    let g: Vec<f64> = piece.iter().map(|&a| geo[a]).collect();
+                    let tip = quantile(&g, params.extremity_quantile);
+                    let mut v: Vec<usize> =
+                        piece.iter().filter(|&&a| geo[a] >= tip).map(|&a| nodes[a]).collect();
+                    let tips = v.len();
+                    v.extend(piece.iter().filter(|&&a| geo[a] < tip).map(|&a| nodes[a]));
+                    v.insert(0, tips);
+                    v
+                })
+                .collect();
+            best = Some(with_tips);
+        }
+    }
+    best.filter(|b| b.len() >= params.keep)
+}
+
+/// Axes from shell pieces (each listing its tip count, then its tip points, then the rest):
+/// direction towards the piece's far end, length the extremity quantile of all its points'
+/// projections on it.
+fn pieces_to_branches(
+    points: &Matrix,
+    centre: &[f64],
+    pieces: Vec<Vec<usize>>,
+    params: &StarParams,
+) -> Vec<Branch> {
+    let dim = points.cols();
+    // (tip direction, member points); pieces pointing the same way (one arm cut in two) merge.
+    let mut arms: Vec<(Vec<f64>, Vec<usize>)> = Vec::new();
+    for piece in pieces {
+        let tips = piece[0];
+        let tip_offsets: Vec<Vec<f64>> =
+            piece[1..=tips].iter().map(|&i| sub(points.row(i), centre)).collect();
+        let dir = normalize(&mean_rows(tip_offsets.iter().map(Vec::as_slice), dim));
+        match arms.iter_mut().find(|(d, _)| dot(d, &dir) > params.merge_cosine) {
+            Some((_, members)) => members.extend_from_slice(&piece[1..]),
+            None => arms.push((dir, piece[1..].to_vec())),
+        }
+    }
+    let mut branches: Vec<Branch> = arms
+        .into_iter()
+        .map(|(dir, members)| {
+            let proj: Vec<f64> = members.iter().map(|&i| dot(&sub(points.row(i), centre), &dir)).collect();
+            let tip = quantile(&proj, params.extremity_quantile);
+            Branch {
+                extremity: centre.iter().zip(&dir).map(|(c, d)| c + tip * d).collect(),
+                population: members.len(),
+            }
+        })
+        .collect();
+    branches.sort_by(|a, b| {
+        b.population
+            .cmp(&a.population)
+            .then_with(|| a.extremity.partial_cmp(&b.extremity).unwrap_or(std::cmp::Ordering::Equal))
+    });
+    branches
+}
+
+/// Axes from direction clusters: their mean offset direction, length the extremity quantile
+/// of the projections.
+fn clusters_to_branches(
+    points: &Matrix,
+    centre: &[f64],
+    clusters: Vec<Vec<usize>>,
+    params: &StarParams,
+) -> Vec<Branch> {
+    let dim = points.cols();
+    clusters
+        .into_iter()
+        .map(|members| {
+            let offsets: Vec<Vec<f64>> = members.iter().map(|&i| sub(points.row(i), centre)).collect();
+            let dir = normalize(&mean_rows(offsets.iter().map(Vec::as_slice), dim));
+            let proj: Vec<f64> = offsets.iter().map(|o| dot(o, &dir)).collect();
+            let tip = quantile(&proj, params.extremity_quantile);
+            Branch {
+                extremity: centre.iter().zip(&dir).map(|(c, d)| c + tip * d).collect(),
+                population: members.len(),
+            }
+        })
+        .collect()
+}
+
+/// An `f64` ordered by `total_cmp`, for the Dijkstra heap.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct OrdF64(f64);
+
+impl Eq for OrdF64 {}
+
+impl PartialOrd for OrdF64 {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for OrdF64 {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&other.0)
+    }
+}
+
+/// Branches as merged spherical k-means clusters of the outer points' directions (the
+/// fallback of [`StarAxes::fit`]), most populated first.
+fn direction_clusters(
+    points: &Matrix,
+    centre: &[f64],
+    dists: &[f64],
+    outer_cut: f64,
+    params: &StarParams,
+) -> Result<Vec<Vec<usize>>, VisemeModelError> {
+    let dim = points.cols();
+    let inner = quantile(dists, params.outer_quantile);
+    let outer: Vec<usize> =
+        (0..points.rows()).filter(|&i| dists[i] > inner && dists[i] <= outer_cut && dists[i] > 0.0).collect();
+    if outer.len() < params.clusters * 3 {
+        return Err(VisemeModelError::NoStar {
+            reason: format!("only {} points lie away from the centre", outer.len()),
+        });
+    }
+    let dirs: Vec<Vec<f64>> =
+        outer.iter().map(|&i| scale(&sub(points.row(i), centre), 1.0 / dists[i])).collect();
+    let labels = spherical_kmeans(&dirs, params.clusters, params.restarts);
+    let mut clusters: Vec<(Vec<usize>, Vec<f64>)> = (0..params.clusters)
+        .filter_map(|c| {
+            let members: Vec<usize> = (0..outer.len()).filter(|&j| labels[j] == c).collect();
+            if members.is_empty() {
+                return None;
+            }
+            let dir = normalize(&mean_rows(members.iter().map(|&j| dirs[j].as_slice()), dim));
+            Some((members, dir))
+        })
+        .collect();
+    let order = |a: &(Vec<usize>, Vec<f64>), b: &(Vec<usize>, Vec<f64>)| {
+        b.0.len().cmp(&a.0.len()).then_with(|| a.1.partial_cmp(&b.1).unwrap_or(std::cmp::Ordering::Equal))
+    };
+    clusters.sort_by(order);
+    let mut merged: Vec<(Vec<usize>, Vec<f64>)> = Vec::new();
+    for (members, dir) in clusters {
+        match merged.iter_mut().find(|(_, d)| dot(d, &dir) > params.merge_cosine) {
+            Some((m, d)) => {
+                m.extend(members);
+                *d = normalize(&mean_rows(m.iter().map(|&j| dirs[j].as_slice()), dim));
+            }
+            None => merged.push((members, dir)),
+        }
+    }
+    merged.sort_by(order);
+    Ok(merged.into_iter().map(|(m, _)| m.into_iter().map(|j| outer[j]).collect()).collect())
 }
 
 /// Gaussian mean shift from the coordinate-wise median.

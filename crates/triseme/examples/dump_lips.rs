@@ -17,7 +17,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let dir = PathBuf::from(dir);
     std::fs::create_dir_all(&dir)?;
     let mut rows = Vec::new();
+    let mut visemes = Vec::new();
     for u in &corpus.utterances {
+        let frames = u.landmarks.frames();
+        for seg in u.phones.segments() {
+            let f = triseme_selection::timing::nearest_frame(seg.start, config.corpus.fps, frames);
+            visemes.push(format!("{}\t{}", rows.len() + f, seg.phoneme));
+        }
         let r = model.registrar.register_named(&u.name, &u.landmarks)?;
         for t in 0..r.frames.frames() {
             let f = r.frames.frame(t);
@@ -26,6 +32,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             rows.push(model.lip_pca.try_project(&v)?);
         }
     }
+    std::fs::write(dir.join("visemes.tsv"), visemes.join("\n"))?;
     let all = Matrix::from_rows(&rows);
     triseme_formats::write_npy_f64(&dir.join("lips_all.npy"), &[all.rows(), all.cols()], all.as_slice())?;
     let thin = triseme_lle::thin(&all, model.thinning.threshold)?;

@@ -13,6 +13,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let table = triseme_taxonomy::paper_table1();
     let mut cfg = triseme_synthetic::corpus::CorpusConfig::new(table.clone(), mesh.vertices.clone(), seed);
     cfg.utterances = n;
+    if let Ok(v) = std::env::var("PLANTED_NOISE") {
+        cfg.noise_px = v.parse()?;
+    }
+    if let Ok(v) = std::env::var("PLANTED_JITTER") {
+        cfg.target_jitter = v.parse()?;
+    }
+    if let Ok(v) = std::env::var("PLANTED_THICK") {
+        cfg.thickness = v.parse()?;
+    }
     let t = std::time::Instant::now();
     let utts = triseme_synthetic::corpus::generate(&cfg)?;
     eprintln!("generated {} utterances in {:.2}s", utts.len(), t.elapsed().as_secs_f64());
@@ -60,8 +69,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     eprintln!("{report:?}");
     eprintln!(
-        "thinning k={} kept {}/{}; axis order {:?}",
-        model.thinning.threshold, model.thinning.kept, model.thinning.samples, model.coding.axis_order
+        "thinning k={} kept {}/{}; axis order {:?}; eigenvalues {:?}; branches {:?} dropped {:?}",
+        model.thinning.threshold,
+        model.thinning.kept,
+        model.thinning.samples,
+        model.coding.axis_order,
+        model.lle.eigenvalues,
+        model.star.axes.iter().map(|a| a.population).collect::<Vec<_>>(),
+        model.star.dropped.iter().map(|a| a.population).collect::<Vec<_>>()
     );
     let (mut exact, mut off1, mut more, mut total) = (0, 0, 0, 0);
     for (p, q) in model.learned.iter() {

@@ -15,10 +15,12 @@ use triseme_lle::LleParams;
 use triseme_pca::{Pca, PcaParams};
 use triseme_registration::{RegionSpec, Registrar, RegistrationConfig};
 use triseme_selection::{TriphoneDb, UtteranceTrack, timing};
-use triseme_viseme_model::{AxisOrder, StarAxes, StarCoder, StarParams, Weighting};
+use triseme_viseme_model::{
+    AxisOrder, BranchStrategy, ShellMetric, StarAxes, StarCoder, StarParams, Weighting,
+};
 
 use crate::Error;
-use crate::config::{BuildConfig, LandmarkSet, Threshold};
+use crate::config::{BranchFinder, BuildConfig, LandmarkSet, StarSpace, Threshold};
 use crate::corpus::Corpus;
 use crate::model::{LleSummary, Model, QuartetSource, ThinningSummary};
 use crate::progress::Progress;
@@ -275,14 +277,34 @@ pub fn build(
         for seg in u.phones.segments() {
             let f = timing::nearest_frame(seg.start, fps, frames);
             let rep = thinning.representative[offsets[ui] + f];
-            samples.entry(seg.phoneme).or_default().push(manifold.row(rep).to_vec());
+            let coords = match config.viseme.space {
+                StarSpace::Lle => manifold.row(rep).to_vec(),
+                StarSpace::Lips => lip_vectors.row(offsets[ui] + f).to_vec(),
+            };
+            samples.entry(seg.phoneme).or_default().push(coords);
             sample_frames.entry(seg.phoneme).or_default().push((ui, f));
         }
     }
     let viseme_samples: BTreeMap<Phoneme, Matrix> =
         samples.iter().map(|(&p, rows)| (p, Matrix::from_rows(rows))).collect();
-    let star =
-        StarAxes::fit(&manifold, &StarParams { clusters: config.viseme.clusters, ..StarParams::default() })?;
+    let star_points = match config.viseme.space {
+        StarSpace::Lle => &manifold,
+        StarSpace::Lips => &kept_points,
+    };
+    let strategy = match config.viseme.branches {
+        BranchFinder::Auto => BranchStrategy::Auto,
+        BranchFinder::Pieces => BranchStrategy::Pieces(ShellMetric::Geodesic),
+        BranchFinder::Directions => BranchStrategy::Directions,
+    };
+    let star = StarAxes::fit(
+        star_points,
+        &StarParams {
+            clusters: config.viseme.clusters,
+            strategy,
+            extremity_quantile: config.viseme.extremity_quantile,
+            ..StarParams::default()
+        },
+    )?;
     let paper = triseme_taxonomy::paper_table1();
     let order = if config.viseme.match_paper_axes {
         AxisOrder::MatchReference(paper.clone())
@@ -294,6 +316,7 @@ pub fn build(
         weighting: Weighting::ParticipationRatio { exponent: config.viseme.weighting_exponent },
         max_digit: config.viseme.max_digit,
         order,
+        scale_min_samples: config.viseme.scale_min_samples,
     };
     let coding = coder.code_detailed(&viseme_samples)?;
     let learned = coding.table.clone();

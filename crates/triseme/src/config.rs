@@ -172,6 +172,16 @@ impl Default for LleConfig {
     }
 }
 
+/// The space in which the star model is fitted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum StarSpace {
+    /// The LLE embedding (the paper).
+    Lle,
+    /// The lip-PCA space the LLE is computed from (linear; an alternative for comparison).
+    Lips,
+}
+
 /// `[viseme]`: the star model and its quantisation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -186,11 +196,42 @@ pub struct VisemeConfig {
     /// Order the axes to agree best with the paper's Table 1 (`true`), or keep the fitted
     /// order (most populated first).
     pub match_paper_axes: bool,
+    /// Where the star is fitted: `"lle"` (the paper) or `"lips"`.
+    pub space: StarSpace,
+    /// Phonemes with fewer viseme samples do not set the quantisation scale.
+    pub scale_min_samples: usize,
+    /// Where a branch's extremity lies: this quantile of its points' projections.
+    pub extremity_quantile: f64,
+    /// How the star's branches are found: `"auto"` (try every finder, keep the star that
+    /// explains the most of the points), `"pieces"` (connected pieces of the outer shell,
+    /// geodesic), or `"directions"` (clusters of the outer points' directions).
+    pub branches: BranchFinder,
+}
+
+/// `viseme.branches`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BranchFinder {
+    /// Every finder; the best-explaining star wins.
+    Auto,
+    /// Connected pieces of the outer shell (geodesic).
+    Pieces,
+    /// Direction clusters.
+    Directions,
 }
 
 impl Default for VisemeConfig {
     fn default() -> Self {
-        VisemeConfig { clusters: 8, weighting_exponent: 1.0, max_digit: 6, match_paper_axes: true }
+        VisemeConfig {
+            clusters: 8,
+            weighting_exponent: 1.0,
+            max_digit: 6,
+            match_paper_axes: true,
+            space: StarSpace::Lle,
+            scale_min_samples: 30,
+            extremity_quantile: 0.8,
+            branches: BranchFinder::Auto,
+        }
     }
 }
 

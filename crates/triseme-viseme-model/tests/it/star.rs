@@ -26,10 +26,39 @@ fn finds_the_centre_and_the_four_populated_branches() {
     assert!(cos(&dropped, &dirs[4]) > 0.95, "the sparse branch is the one dropped");
     // Populations are sorted, most populated first.
     assert!(star.axes.windows(2).all(|w| w[0].population >= w[1].population));
-    // Extremities lie near the planted tips (length 1).
+    // Extremities lie at the extremity quantile (0.8) of the outer points' projections: with
+    // positions uniform in (0, 1] that is a little below the planted tips (length 1).
     for b in &star.axes {
         let len: f64 = b.extremity.iter().zip(&star.centre).map(|(e, c)| (e - c).powi(2)).sum::<f64>().sqrt();
-        assert!((0.85..1.05).contains(&len), "extremity length {len}");
+        assert!((0.75..1.0).contains(&len), "extremity length {len}");
+    }
+    // The star explains nearly all of the spread of points that lie on it.
+    assert!(star.explained(&points, &StarParams::default()) > 0.95);
+}
+
+#[test]
+fn every_branch_finder_finds_the_planted_arms() {
+    use triseme_viseme_model::{BranchStrategy, ShellMetric};
+    let centre = [0.1; 6];
+    let dirs = directions(6, 5, 21);
+    let points = star_points(&centre, &dirs, &[1.0, 0.9, 0.8, 0.7, 0.05], 4000, 0.01, 3);
+    for strategy in [
+        BranchStrategy::Auto,
+        BranchStrategy::Pieces(ShellMetric::Geodesic),
+        BranchStrategy::Pieces(ShellMetric::Euclidean),
+        BranchStrategy::Directions,
+    ] {
+        let star = StarAxes::fit(&points, &StarParams { strategy, ..StarParams::default() }).unwrap();
+        for (i, dir) in dirs.iter().take(4).enumerate() {
+            let best = star
+                .axes
+                .iter()
+                .map(|b| {
+                    cos(&b.extremity.iter().zip(&star.centre).map(|(e, c)| e - c).collect::<Vec<_>>(), dir)
+                })
+                .fold(f64::MIN, f64::max);
+            assert!(best > 0.98, "{strategy:?}: planted branch {i} not found (best cos {best})");
+        }
     }
 }
 

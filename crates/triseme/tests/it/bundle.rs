@@ -1,0 +1,64 @@
+//! The model bundle: round trip, and refusal of corrupted, truncated and foreign files.
+
+use triseme::bundle::{self, BundleError, FORMAT_VERSION, HEADER_LEN};
+use triseme::{BuildConfig, Model, Quiet};
+
+fn fixture_model() -> Model {
+    let config = BuildConfig::default();
+    let corpus = triseme::corpus::load(&crate::fixture_corpus(), &config.corpus, &|| {}).unwrap();
+    triseme::build(&corpus, &config, &Quiet).unwrap().0
+}
+
+#[test]
+fn a_model_reloads_bit_identically_and_damage_is_refused() {
+    let model = fixture_model();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("m.tsm");
+    model.save(&path).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    let back = Model::load(&path).unwrap();
+    assert_eq!(back, model);
+    assert_eq!(back.to_bytes().unwrap(), bytes, "re-encoding gives the same bytes");
+
+    // Truncated.
+    let err = Model::from_bytes(&bytes[..bytes.len() - 1], "cut.tsm").unwrap_err().to_string();
+    assert!(err.contains("cut.tsm") && err.contains("truncated"), "{err}");
+    let err = Model::from_bytes(&bytes[..10], "short.tsm").unwrap_err().to_string();
+    assert!(err.contains("shorter than the 56-byte header"), "{err}");
+    // One flipped payload bit.
+    let mut flipped = bytes.clone();
+    flipped[HEADER_LEN + 100] ^= 1;
+    let err = Model::from_bytes(&flipped, "flip.tsm").unwrap_err().to_string();
+    assert!(err.contains("checksum mismatch"), "{err}");
+    // Another format version.
+    let mut v = bytes.clone();
+    v[8..12].copy_from_slice(&(FORMAT_VERSION + 1).to_le_bytes());
+    let err = Model::from_bytes(&v, "v.tsm").unwrap_err().to_string();
+    assert!(err.contains("format version 2") && err.contains("rebuild"), "{err}");
+    // Not a model at all.
+    let err =
+        Model::from_bytes(b"GIF89a this is not a model, but it is long enough for a header....", "x.gif")
+            .unwrap_err()
+            .to_string();
+    assert!(err.contains("not a triseme model"), "{err}");
+    // The file on disk is untouched by failed writes into a missing directory.
+    assert!(model.save(&dir.path().join("missing/dir/m.tsm")).is_err());
+    assert_eq!(std::fs::read(&path).unwrap(), bytes);
+}
+
+#[test]
+fn a_crafted_header_cannot_make_the_decoder_allocate() {
+    // A valid header and checksum around a payload that claims a 2^40-element vector.
+    let mut payload = vec![0xFFu8; 1];
+    payload.extend_from_slice(&[0xFF, 0, 0, 0, 0, 0, 0, 1]);
+    let mut bytes = Vec::new();
+    bytes.extend_from_slice(&bundle::MAGIC);
+    bytes.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    bytes.extend_from_slice(&0u32.to_le_bytes());
+    bytes.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    use sha2::Digest;
+    bytes.extend_from_slice(&sha2::Sha256::digest(&payload));
+    bytes.extend_from_slice(&payload);
+    let err = bundle::decode::<Model>(&bytes, "crafted.tsm").unwrap_err();
+    assert!(matches!(err, BundleError::Decode { .. }), "{err}");
+}

@@ -1,0 +1,16 @@
+//! Integration tests of the triseme facade.
+
+mod bundle;
+mod planted;
+
+use std::path::{Path, PathBuf};
+
+/// The workspace root.
+pub fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// The bundled GRID subset.
+pub fn fixture_corpus() -> PathBuf {
+    root().join("fixtures/grid-s1")
+}
