@@ -166,7 +166,7 @@ pub(crate) fn lobpcg(
     let b = (d + opts.extra).min(n.saturating_sub(1));
     assert!(d >= 1 && b >= d, "block size");
     let norm_m = m.norm_inf();
-    let floor = 1e3 * f64::EPSILON * norm_m;
+    let floor = 1e2 * f64::EPSILON * norm_m;
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
     let mut x: Vec<f64> = (0..n * b).map(|_| rng.random::<f64>() * 2.0 - 1.0).collect();
     if let Some((s, sb)) = start {
