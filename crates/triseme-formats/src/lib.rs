@@ -1,6 +1,8 @@
 //! Readers and writers for the files triseme consumes and produces: Praat TextGrids, HTK
 //! `.lab` and TIMIT `.phn` label files, triseme's JSON alignment schema, NPY arrays and OBJ
-//! meshes, plus [`atomic`] file output that every writer (here and elsewhere) uses.
+//! meshes, plus [`atomic`] file output that every writer (here and elsewhere) uses, and the
+//! exporters of a synthesised animation: NPY frames, a coefficient CSV, an OBJ sequence and a
+//! glTF 2.0 `.glb` with morph targets ([`gltf`], [`GlbExporter`]).
 //!
 //! This crate knows nothing about the algorithms: it turns bytes into `triseme-core` values
 //! ([`Alignment`], [`WordSegment`], [`LandmarkSeq`](triseme_core::LandmarkSeq),
@@ -21,6 +23,8 @@
 
 pub mod atomic;
 mod error;
+mod export;
+pub mod gltf;
 mod htk;
 mod json;
 mod npy;
@@ -29,6 +33,12 @@ mod text;
 mod textgrid;
 
 pub use error::{FormatError, FormatErrorKind, MEMORY_ORIGIN};
+pub use export::{
+    CSV_DEFAULT_DIGITS, CSV_TIME_DECIMALS, CsvExporter, ExportFormat, GlbExporter, NpyExporter,
+    obj_sequence_name, write_animation_npy, write_animation_npy_to, write_coefficients_csv,
+    write_coefficients_csv_to, write_obj_sequence,
+};
+pub use gltf::{GlbScene, glb_bytes, write_glb, write_glb_to};
 pub use htk::{
     TIMIT_SAMPLE_RATE, htk_lab_to_string, parse_htk_lab, parse_timit_phn, parse_timit_phn_with_rate,
     read_htk_lab, read_timit_phn, read_timit_phn_with_rate, timit_phn_to_string, write_htk_lab,

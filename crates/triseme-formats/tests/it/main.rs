@@ -3,7 +3,9 @@
 
 mod atomic;
 mod data;
+mod export;
 mod fuzz;
+mod gltf;
 mod htk;
 mod json;
 mod npy;
