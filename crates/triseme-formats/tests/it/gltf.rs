@@ -165,10 +165,15 @@ pub fn small_scene() -> SceneData {
 /// The MediaPipe canonical face (468 vertices, 898 triangles; centimetres → metres) with three
 /// targets on the vertices below the nose tip (vertex 1), zero elsewhere, and 20 frames.
 pub fn face_scene() -> SceneData {
+    face_scene_sized(3, 20)
+}
+
+/// [`face_scene`] with `k` targets and `frames` frames.
+fn face_scene_sized(k: usize, frames: usize) -> SceneData {
     let mesh = read_obj(&fixture_dir().join("face_topology.obj")).unwrap();
     let positions: Vec<[f32; 3]> = mesh.vertices.iter().map(|v| v.map(|x| (x / 100.0) as f32)).collect();
     let nose_y = positions[1][1];
-    let targets = (0..3)
+    let targets = (0..k)
         .map(|k| {
             positions
                 .iter()
@@ -187,8 +192,8 @@ pub fn face_scene() -> SceneData {
         positions,
         triangles: mesh.triangles,
         targets,
-        names: vec!["jaw".into(), "lips".into(), "round".into()],
-        weights: weights(20, 3),
+        names: (1..=k).map(|j| format!("pc{j}")).collect(),
+        weights: weights(frames, k),
         fps: 25.0,
     }
 }
@@ -501,7 +506,13 @@ fn khronos_validator_reports_no_errors_or_warnings() {
         return;
     };
     let dir = tempfile::tempdir().unwrap();
-    for (name, data) in [("small.glb", small_scene()), ("face.glb", face_scene())] {
+    // A GRID-sized export too: 50 components, 75 frames, weights of either sign beyond [0, 1]
+    // (PCA coefficients are not blend fractions).
+    let mut grid = face_scene_sized(50, 75);
+    for w in &mut grid.weights {
+        *w = (*w - 0.5) * 40.0;
+    }
+    for (name, data) in [("small.glb", small_scene()), ("face.glb", face_scene()), ("grid.glb", grid)] {
         let path = dir.path().join(name);
         write_glb(&path, &data.scene()).unwrap();
         let (errors, warnings, text) = validate(&validator, &path);
@@ -517,6 +528,7 @@ fn khronos_validator_reports_no_errors_or_warnings() {
     let path = dir.path().join("broken.glb");
     std::fs::write(&path, &bytes).unwrap();
     let (errors, _, text) = validate(&validator, &path);
+    println!("{text}");
     assert!(errors > 0, "{text}");
     assert!(text.contains("ACCESSOR_MAX_MISMATCH"), "{text}");
 }
