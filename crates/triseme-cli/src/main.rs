@@ -1,6 +1,7 @@
 //! `triseme`: build a nonlinear viseme model from a talking-face corpus, inspect it, and
 //! synthesise mouth motion with it.
 
+mod commands;
 mod progress;
 
 use std::path::{Path, PathBuf};
@@ -39,12 +40,80 @@ enum Command {
         /// Print the effective configuration and exit.
         #[arg(long)]
         print_config: bool,
+        /// Leave these utterances out (a file with one name per line), e.g. a held-out set.
+        #[arg(long)]
+        exclude: Option<PathBuf>,
     },
     /// Print a model's viseme table in the layout of the paper's Table 1.
     Table1 {
         /// The model bundle.
         model: PathBuf,
     },
+    /// Synthesise mouth motion for a new utterance.
+    Synth(SynthArgs),
+    /// Resynthesise every utterance of a held-out corpus and compare with the recording.
+    Eval(EvalArgs),
+}
+
+#[derive(clap::Args)]
+struct SynthArgs {
+    /// The model bundle.
+    model: PathBuf,
+    /// The target timing: a TextGrid (tier `phones`), HTK .lab, TIMIT .phn or triseme JSON alignment.
+    #[arg(long)]
+    alignment: PathBuf,
+    /// Output file: .npy (T×P×3 landmarks, the corpus's convention), .csv (coefficients).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Output frames per second (default: the corpus's).
+    #[arg(long)]
+    fps: Option<f64>,
+    /// Substitution rule.
+    #[arg(long, default_value = "quartet")]
+    rule: triseme::RuleKind,
+    /// Low-pass cut-off in Hz.
+    #[arg(long, default_value_t = triseme_animation_default_cutoff())]
+    cutoff: f64,
+    /// Turn the low-pass filter off.
+    #[arg(long)]
+    no_filter: bool,
+    /// Average this many candidates per slot (1 = the paper's single optimal sequence).
+    #[arg(long, default_value_t = triseme::synth::DEFAULT_AVERAGE)]
+    average: usize,
+    /// Apply an expression: NAME:INTENSITY@START-END (seconds); repeatable.
+    #[arg(long = "expression", value_parser = triseme::synth::parse_expression_use)]
+    expressions: Vec<triseme_animation::ExpressionUse>,
+}
+
+#[derive(clap::Args)]
+struct EvalArgs {
+    /// The model bundle.
+    model: PathBuf,
+    /// The held-out corpus directory.
+    #[arg(long)]
+    corpus: PathBuf,
+    /// Only these utterances (a file with one name per line).
+    #[arg(long)]
+    only: Option<PathBuf>,
+    /// Rules to evaluate (comma-separated), default all four.
+    #[arg(long, value_delimiter = ',', default_values_t = triseme::RuleKind::ALL.to_vec())]
+    rules: Vec<triseme::RuleKind>,
+    /// Also print every utterance.
+    #[arg(long)]
+    per_utterance: bool,
+    /// Average this many candidates per slot (1 = the paper's single optimal sequence).
+    #[arg(long, default_value_t = triseme::synth::DEFAULT_AVERAGE)]
+    average: usize,
+    /// Low-pass cut-off in Hz.
+    #[arg(long, default_value_t = triseme_animation_default_cutoff())]
+    cutoff: f64,
+    /// Write the full report as JSON.
+    #[arg(long)]
+    json: Option<PathBuf>,
+}
+
+fn triseme_animation_default_cutoff() -> f64 {
+    triseme::synth::DEFAULT_CUTOFF_HZ
 }
 
 fn load_config(corpus: &Path, explicit: Option<&Path>) -> Result<BuildConfig> {
@@ -59,7 +128,7 @@ fn load_config(corpus: &Path, explicit: Option<&Path>) -> Result<BuildConfig> {
 fn run(cli: Cli) -> Result<()> {
     let bars = Bars::new(cli.quiet);
     match cli.command {
-        Command::Build { corpus, output, config, print_config } => {
+        Command::Build { corpus, output, config, print_config, exclude } => {
             let config = load_config(&corpus, config.as_deref())?;
             if print_config {
                 print!("{}", config.to_toml());
@@ -67,8 +136,12 @@ fn run(cli: Cli) -> Result<()> {
             }
             let start = std::time::Instant::now();
             triseme::Progress::stage(&bars, "loading corpus", None);
-            let data = triseme::corpus::load(&corpus, &config.corpus, &|| {})
+            let mut data = triseme::corpus::load(&corpus, &config.corpus, &|| {})
                 .with_context(|| format!("loading the corpus {}", corpus.display()))?;
+            if let Some(list) = exclude {
+                let names = read_list(&list)?;
+                data = data.split(&names)?.0;
+            }
             let (model, report) = triseme::build(&data, &config, &bars)?;
             bars.finish();
             model.save(&output).with_context(|| format!("writing {}", output.display()))?;
@@ -112,11 +185,34 @@ fn run(cli: Cli) -> Result<()> {
         }
         Command::Table1 { model } => {
             let m = Model::load(&model)?;
-            print!("{}", m.table1());
-            println!("(† no samples in the corpus: the paper's Table 1 quartet; ‡ PIT)");
+            let mut out = m.table1();
+            out.push_str("(† no samples in the corpus: the paper's Table 1 quartet; ‡ PIT)\n");
+            print_stdout(&out)?;
         }
+        Command::Synth(args) => commands::synth(args, &bars)?,
+        Command::Eval(args) => commands::eval(args, &bars)?,
     }
     Ok(())
+}
+
+/// Names, one per line (blank lines and `#` comments ignored).
+fn read_list(path: &Path) -> Result<Vec<String>> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    Ok(text
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !l.starts_with('#'))
+        .map(str::to_owned)
+        .collect())
+}
+
+/// Writes to stdout, treating a closed pipe (`| head`) as success.
+fn print_stdout(text: &str) -> Result<()> {
+    use std::io::Write;
+    match std::io::stdout().lock().write_all(text.as_bytes()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        r => Ok(r?),
+    }
 }
 
 fn main() -> ExitCode {

@@ -58,7 +58,8 @@ pub struct BuildReport {
     pub seconds: Vec<(&'static str, f64)>,
 }
 
-fn resolve(set: &LandmarkSet, points: usize) -> Result<Vec<usize>, Error> {
+/// The indices of a configured landmark set, checked against the point count.
+pub(crate) fn resolve_set(set: &LandmarkSet, points: usize) -> Result<Vec<usize>, Error> {
     let spec = match set {
         LandmarkSet::Named(n) => RegionSpec::Named(n.clone()),
         LandmarkSet::Indices(i) => RegionSpec::Indices(i.clone()),
@@ -98,7 +99,7 @@ pub fn build(
     // Registration.
     progress.stage("registration", Some(corpus.utterances.len() as u64));
     let reg_config = RegistrationConfig {
-        stable: resolve(&config.regions.stable, points)?,
+        stable: resolve_set(&config.regions.stable, points)?,
         coordinate_scale: config.corpus.coordinate_scale,
         max_gap: config.corpus.max_gap,
         max_edge_gap: config.corpus.max_gap,
@@ -150,7 +151,7 @@ pub fn build(
     // Face PCA, fitted on every m-th valid frame; every frame of the usable utterances is
     // projected one at a time (never one dense T × 3n matrix).
     progress.stage("face PCA", None);
-    let face_region = resolve(&config.regions.face, points)?;
+    let face_region = resolve_set(&config.regions.face, points)?;
     let k = config.pca.components;
     let every =
         if config.pca.subsample > 0 { config.pca.subsample } else { (valid_count / (10 * k)).clamp(1, 100) };
@@ -182,7 +183,7 @@ pub fn build(
 
     // Lip PCA (the paper's nine points → 8-D), on every frame of the usable utterances.
     progress.stage("lip PCA", None);
-    let lip_region = resolve(&config.regions.lips, points)?;
+    let lip_region = resolve_set(&config.regions.lips, points)?;
     let lip_frames = || {
         registered
             .iter()
@@ -364,6 +365,53 @@ pub fn build(
     }
     lap(&mut report, "viseme model");
 
+    // Per-phoneme mean coefficients over all frames of its occurrences (keyframe baseline).
+    let mut phone_sums: BTreeMap<Phoneme, (Vec<f64>, usize)> = BTreeMap::new();
+    for (u, c) in corpus.utterances.iter().zip(&face_coeffs) {
+        let Some(c) = c else { continue };
+        for t in 0..c.rows() {
+            if let Some(s) = u.phones.index_at(timing::frame_centre(t, fps)) {
+                let entry = phone_sums
+                    .entry(u.phones.segments()[s].phoneme)
+                    .or_insert_with(|| (vec![0.0; c.cols()], 0));
+                entry.0.iter_mut().zip(c.row(t)).for_each(|(a, v)| *a += v);
+                entry.1 += 1;
+            }
+        }
+    }
+    let phone_means = phone_sums
+        .into_iter()
+        .map(|(p, (sum, n))| (p, sum.into_iter().map(|v| v / n as f64).collect()))
+        .collect();
+
+    // Expression vectors from marked corpus segments: mean of the marked aligned frames minus
+    // the mean face.
+    let mut expressions = Vec::with_capacity(config.expression.len());
+    let neutral: Vec<f32> = mean_face.iter().map(|&v| v as f32).collect();
+    for mark in &config.expression {
+        let Some(ui) = corpus.utterances.iter().position(|u| u.name == mark.utterance) else {
+            return Err(Error::Insufficient(format!(
+                "expression {:?}: the corpus has no utterance {:?}",
+                mark.name, mark.utterance
+            )));
+        };
+        let frames = &registered[ui].frames;
+        let timeline = triseme_animation::Timeline::new(0.0, fps, frames.frames())?;
+        let range = timeline.frames_in(mark.start, mark.end);
+        if range.is_empty() {
+            return Err(Error::Insufficient(format!(
+                "expression {:?}: {}–{} s of {} holds no frame",
+                mark.name, mark.start, mark.end, mark.utterance
+            )));
+        }
+        let segment = triseme_animation::MarkedSegment { frames, range };
+        expressions.push(triseme_animation::Expression::from_segments(
+            mark.name.clone(),
+            &[segment],
+            &neutral,
+        )?);
+    }
+
     // The triphone database.
     progress.stage("triphone database", None);
     let tracks: Vec<UtteranceTrack> = corpus
@@ -400,7 +448,9 @@ pub fn build(
         table,
         sources,
         cluster_means,
+        phone_means,
         db,
+        expressions,
     };
     Ok((model, report))
 }

@@ -235,6 +235,21 @@ impl Default for VisemeConfig {
     }
 }
 
+/// `[[expression]]`: a corpus segment that shows an expression (paper §2: expression vectors
+/// are deformations relative to the neutral face).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExpressionMark {
+    /// The expression's name (`[A-Za-z0-9_-]+`), as `--expression NAME:...` refers to it.
+    pub name: String,
+    /// The utterance (file stem) that shows it.
+    pub utterance: String,
+    /// Start of the segment, seconds.
+    pub start: f64,
+    /// End of the segment, seconds.
+    pub end: f64,
+}
+
 /// The whole build configuration.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -249,6 +264,8 @@ pub struct BuildConfig {
     pub lle: LleConfig,
     /// `[viseme]`.
     pub viseme: VisemeConfig,
+    /// `[[expression]]` marks.
+    pub expression: Vec<ExpressionMark>,
 }
 
 impl BuildConfig {

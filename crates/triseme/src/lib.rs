@@ -10,8 +10,10 @@ pub mod bundle;
 pub mod config;
 pub mod corpus;
 mod error;
+pub mod eval;
 pub mod model;
 pub mod progress;
+pub mod synth;
 
 pub use build::{BuildReport, build};
 pub use config::BuildConfig;
@@ -19,3 +21,4 @@ pub use corpus::{Corpus, Utterance};
 pub use error::Error;
 pub use model::{Model, QuartetSource};
 pub use progress::{Progress, Quiet};
+pub use synth::{RuleKind, SynthOptions, Synthesis, Synthesizer};

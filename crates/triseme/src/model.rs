@@ -102,8 +102,13 @@ pub struct Model {
     pub sources: BTreeMap<Phoneme, QuartetSource>,
     /// Mean face coefficients of each phoneme's viseme samples (the paper's PCA-distance rule).
     pub cluster_means: BTreeMap<Phoneme, Vec<f64>>,
+    /// Mean face coefficients over every frame of each phoneme's occurrences (the
+    /// phoneme-keyframe baseline of `triseme eval`).
+    pub phone_means: BTreeMap<Phoneme, Vec<f64>>,
     /// The triphone database.
     pub db: TriphoneDb,
+    /// Expression vectors (paper §2) built from corpus segments marked in the configuration.
+    pub expressions: Vec<triseme_animation::Expression>,
 }
 
 impl Model {

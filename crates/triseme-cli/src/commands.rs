@@ -1,0 +1,158 @@
+//! The larger subcommands.
+
+use std::path::Path;
+
+use anyhow::{Context, Result, bail};
+use triseme::synth::{SynthOptions, Synthesizer};
+use triseme::{Model, Progress};
+
+use crate::progress::Bars;
+use crate::{EvalArgs, SynthArgs, print_stdout, read_list};
+
+fn extension(path: &Path) -> String {
+    path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase()
+}
+
+pub(crate) fn synth(args: SynthArgs, bars: &Bars) -> Result<()> {
+    let t0 = std::time::Instant::now();
+    let model = Model::load(&args.model)?;
+    let config = model.config()?;
+    let load = t0.elapsed();
+    let (phones, _) = triseme::corpus::read_alignment(&args.alignment, &config.corpus.phone_tier)?;
+    let options = SynthOptions {
+        fps: args.fps.unwrap_or(config.corpus.fps),
+        cutoff_hz: (!args.no_filter).then_some(args.cutoff),
+        expressions: args.expressions,
+        extra_expressions: Vec::new(),
+        average: args.average,
+    };
+    let t1 = std::time::Instant::now();
+    let synth = Synthesizer::new(&model, args.rule)?;
+    let result = synth.synthesize(&phones, &options)?;
+    let took = t1.elapsed();
+    write_animation(&model, &result.animation, &args.output)?;
+    bars.note(&format!(
+        "{}: {} frames at {} fps, rule {}, cost {:.3} (model loaded in {:.1} ms, synthesis {:.1} ms)",
+        args.output.display(),
+        result.animation.frames.frames(),
+        options.fps,
+        args.rule.name(),
+        result.selection.total,
+        load.as_secs_f64() * 1e3,
+        took.as_secs_f64() * 1e3
+    ));
+    Ok(())
+}
+
+/// Writes an animation by the output's extension.
+pub(crate) fn write_animation(
+    model: &Model,
+    animation: &triseme_core::Animation,
+    output: &Path,
+) -> Result<()> {
+    match extension(output).as_str() {
+        "npy" => {
+            let frames = &animation.frames;
+            let mut data = Vec::with_capacity(frames.as_slice().len());
+            for t in 0..frames.frames() {
+                data.extend(model.registrar.to_corpus_frame(frames.frame(t), None)?);
+            }
+            triseme_formats::write_npy_f32(output, &[frames.frames(), frames.points(), 3], &data)?;
+        }
+        "csv" => {
+            let c = animation.coefficients.as_ref().context("the animation has no coefficients")?;
+            let mut text = String::from("frame,time");
+            for j in 0..c.cols() {
+                text.push_str(&format!(",c{}", j + 1));
+            }
+            text.push('\n');
+            for (n, row) in c.iter_rows().enumerate() {
+                text.push_str(&format!("{n},{:.6}", (n as f64 + 0.5) / animation.fps));
+                for v in row {
+                    text.push_str(&format!(",{v:.6}"));
+                }
+                text.push('\n');
+            }
+            triseme_formats::atomic::write_with(output, |w| w.write_all(text.as_bytes()))
+                .with_context(|| format!("writing {}", output.display()))?;
+        }
+        other => bail!("{}: unknown output format {other:?} (expected .npy or .csv)", output.display()),
+    }
+    Ok(())
+}
+
+pub(crate) fn eval(args: EvalArgs, bars: &Bars) -> Result<()> {
+    let model = Model::load(&args.model)?;
+    let config = model.config()?;
+    bars.stage("loading corpus", None);
+    let mut corpus = triseme::corpus::load(&args.corpus, &config.corpus, &|| {})
+        .with_context(|| format!("loading the corpus {}", args.corpus.display()))?;
+    if let Some(list) = &args.only {
+        corpus = corpus.split(&read_list(list)?)?.1;
+    }
+    let overlap: Vec<&str> = corpus
+        .utterances
+        .iter()
+        .filter(|u| model.utterances.contains(&u.name))
+        .map(|u| u.name.as_str())
+        .collect();
+    if !overlap.is_empty() {
+        bars.note(&format!(
+            "{} of the {} evaluated utterances were in the model's training corpus (e.g. {}): the numbers are not held-out",
+            overlap.len(),
+            corpus.utterances.len(),
+            overlap[0]
+        ));
+    }
+    bars.stage("evaluating", None);
+    let options =
+        SynthOptions { average: args.average, cutoff_hz: Some(args.cutoff), ..SynthOptions::default() };
+    let report = triseme::eval::evaluate(&model, &corpus, &args.rules, &options)?;
+    bars.finish();
+    let mut out = String::new();
+    out.push_str(&format!(
+        "{} utterances, {} frames; aligned reference frame, image plane (px)\n",
+        report.utterances.len(),
+        report.pooled.values().next().map_or(0, |m| m.frames)
+    ));
+    out.push_str(&format!(
+        "{:<12} {:>10} {:>10} {:>12} {:>10}\n",
+        "method", "LVE px²", "lip px", "lower px", "open r"
+    ));
+    let order: Vec<String> = args
+        .rules
+        .iter()
+        .map(|r| r.name().to_owned())
+        .chain(["keyframes".into(), "mean-face".into()])
+        .collect();
+    for m in &order {
+        if let Some(x) = report.pooled.get(m) {
+            out.push_str(&format!(
+                "{:<12} {:>10.3} {:>10.3} {:>12.3} {:>10.3}\n",
+                m, x.lve, x.lip_error, x.lower_face_error, x.opening_correlation
+            ));
+        }
+    }
+    if args.per_utterance {
+        for u in &report.utterances {
+            for m in &order {
+                if let Some(x) = u.methods.get(m) {
+                    out.push_str(&format!(
+                        "{:<8} {:<12} {:>10.3} {:>10.3} {:>12.3} {:>10.3}\n",
+                        u.name, m, x.lve, x.lip_error, x.lower_face_error, x.opening_correlation
+                    ));
+                }
+            }
+        }
+    }
+    for (name, why) in &report.skipped {
+        out.push_str(&format!("skipped {name}: {why}\n"));
+    }
+    print_stdout(&out)?;
+    if let Some(path) = &args.json {
+        let text = serde_json::to_string_pretty(&report)? + "\n";
+        triseme_formats::atomic::write_with(path, |w| w.write_all(text.as_bytes()))
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
+    Ok(())
+}
