@@ -1,7 +1,7 @@
 //! Probe: one LLE fit on the star set with timing and diagnostics; `cmp` compares the exact
 //! direct solve with the subset route on the same points.
 //!
-//! `cargo run --release -p triseme-lle --example lle_probe -- N [noise] [auto|direct|subset|cmp] [subset_points]`
+//! `cargo run --release -p triseme-lle --example lle_probe -- N [noise] [auto|direct|subset|cmp|thin] [subset_points]`
 use std::time::Instant;
 use triseme_core::{Embedded, Embedding};
 use triseme_lle::{EigenSolver, LleParams, compare};
@@ -29,6 +29,20 @@ fn main() {
             let b = run(EigenSolver::Subset);
             let c = compare::principal_cosines(a.coordinates(), b.coordinates()).expect("angles");
             println!("cosines direct vs subset: {c:?}");
+        }
+        "thin" => {
+            let grid = triseme_lle::default_thresholds(&pts, 24).expect("grid");
+            let t = Instant::now();
+            let curve = triseme_lle::decay_curve(&pts, &grid).expect("curve");
+            let tc = t.elapsed().as_secs_f64();
+            let knee = triseme_lle::knee(&curve).expect("knee");
+            let t = Instant::now();
+            let th = triseme_lle::thin(&pts, knee.threshold).expect("thin");
+            println!(
+                "n={n}: decay curve over 24 thresholds {tc:.2}s, knee {knee:?}, one thinning {:.3}s keeps {}",
+                t.elapsed().as_secs_f64(),
+                th.kept.len()
+            );
         }
         "direct" => drop(run(EigenSolver::Direct)),
         "subset" => drop(run(EigenSolver::Subset)),
