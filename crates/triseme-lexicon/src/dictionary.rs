@@ -3,6 +3,7 @@
 
 use std::collections::HashMap;
 use std::fmt;
+use std::hash::{BuildHasherDefault, Hasher};
 
 use serde::{Deserialize, Serialize};
 use triseme_core::{Phoneme, PhonemeClass, PhonemeError};
@@ -51,6 +52,30 @@ impl fmt::Display for Phone {
     }
 }
 
+/// FNV-1a: the dictionary's keys are short, and SipHash (the std default, which resists
+/// hash flooding) made hashing a large part of the parse. A dictionary is trusted data.
+#[derive(Clone, Copy)]
+struct Fnv(u64);
+
+impl Default for Fnv {
+    fn default() -> Self {
+        Fnv(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Hasher for Fnv {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+}
+
+type FastMap<K, V> = HashMap<K, V, BuildHasherDefault<Fnv>>;
+
 /// Where a word's entry sits in the arenas: `count` variants from `first`.
 #[derive(Debug, Clone, Copy)]
 struct Entry {
@@ -66,7 +91,7 @@ struct Entry {
 #[derive(Clone)]
 pub struct Dictionary {
     origin: String,
-    index: HashMap<Box<str>, Entry>,
+    index: FastMap<Box<str>, Entry>,
     /// `(start, len)` of each variant in `phones`, grouped per word.
     variants: Vec<(u32, u32)>,
     phones: Vec<Phone>,
@@ -126,7 +151,8 @@ impl Dictionary {
     /// lower-cased; phones go through [`Phoneme::parse_label`] and a vowel's trailing stress
     /// digit is kept as [`Stress`]. Errors name `origin` and the 1-based line.
     pub fn parse(text: &str, origin: &str) -> Result<Dictionary, LexiconError> {
-        let mut index: HashMap<Box<str>, Entry> = HashMap::with_capacity(text.len() / 28);
+        let mut index: FastMap<Box<str>, Entry> =
+            FastMap::with_capacity_and_hasher(text.len() / 28, BuildHasherDefault::default());
         // (word id, variant number, start, len, line), sorted into per-word blocks afterwards.
         let mut raw: Vec<(u32, u32, u32, u32, u32)> = Vec::with_capacity(text.len() / 26);
         let mut phones: Vec<Phone> = Vec::with_capacity(text.len() / 5);
@@ -140,12 +166,12 @@ impl Dictionary {
         };
         for (i, line) in text.lines().enumerate() {
             let line_no = i + 1;
-            let body = line.split_once('#').map_or(line, |(b, _)| b);
-            let body = body.trim();
+            let body = line.find('#').map_or(line, |i| &line[..i]);
+            let body = body.trim_ascii();
             if body.is_empty() || body.starts_with(";;;") {
                 continue;
             }
-            let mut fields = body.split_whitespace();
+            let mut fields = body.split_ascii_whitespace();
             let head = fields.next().unwrap_or_default();
             let (word, variant) = split_variant(head);
             if word.contains(['(', ')']) {
@@ -168,7 +194,12 @@ impl Dictionary {
                 return Err(line_error(line_no, "word has no phones", line));
             }
             lower.clear();
-            lower.extend(word.chars().flat_map(char::to_lowercase));
+            if word.is_ascii() {
+                lower.push_str(word);
+                lower.make_ascii_lowercase();
+            } else {
+                lower.extend(word.chars().flat_map(char::to_lowercase));
+            }
             let next_id = index.len() as u32;
             let id = match index.get(lower.as_str()) {
                 Some(e) => e.first,
@@ -324,7 +355,7 @@ impl<'a> Pronunciations<'a> {
 /// ARPAbet's, with a stress digit) are keyed by their length and bytes packed into a `u64`.
 #[derive(Default)]
 struct LabelCache {
-    seen: HashMap<u64, Phone>,
+    seen: FastMap<u64, Phone>,
 }
 
 fn pack(label: &str) -> Option<u64> {

@@ -671,3 +671,54 @@ pub fn training_contexts(
 ) -> Result<Vec<(PhoneContext, f64)>, LexiconError> {
     observations(0, alignment, words)
 }
+
+/// Accuracy of duration predictions against the speech phones of some utterances.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct DurationMetrics {
+    /// Speech phones compared.
+    pub phones: usize,
+    /// Mean absolute error per phone, milliseconds.
+    pub mae_ms: f64,
+    /// Median absolute error per phone, milliseconds.
+    pub median_ae_ms: f64,
+    /// Pearson correlation of predicted and actual durations (0 when either is constant).
+    pub correlation: f64,
+}
+
+/// Compares `predict` with the actual durations of the speech phones of `utterances` (the
+/// contexts are built as [`DurationModel::fit`] builds them). `None` when there is no speech
+/// phone.
+pub fn evaluate_durations(
+    utterances: &[(Alignment, Option<Vec<WordSegment>>)],
+    mut predict: impl FnMut(&PhoneContext) -> f64,
+) -> Result<Option<DurationMetrics>, LexiconError> {
+    let mut pairs = Vec::new();
+    for (u, (alignment, words)) in utterances.iter().enumerate() {
+        for (ctx, actual) in observations(u, alignment, words.as_deref())? {
+            pairs.push((predict(&ctx), actual));
+        }
+    }
+    if pairs.is_empty() {
+        return Ok(None);
+    }
+    let n = pairs.len() as f64;
+    let mut abs: Vec<f64> = pairs.iter().map(|(p, a)| (p - a).abs()).collect();
+    let mae = abs.iter().sum::<f64>() / n;
+    let median_ae = median(&mut abs).unwrap_or(0.0);
+    let (mp, ma) = (pairs.iter().map(|p| p.0).sum::<f64>() / n, pairs.iter().map(|p| p.1).sum::<f64>() / n);
+    let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
+    for (p, a) in &pairs {
+        sxy += (p - mp) * (a - ma);
+        sxx += (p - mp) * (p - mp);
+        syy += (a - ma) * (a - ma);
+    }
+    // A constant predictor leaves rounding noise in sxx; treat that as no variance.
+    let tiny = 1e-18 * n;
+    let correlation = if sxx > tiny && syy > tiny { sxy / (sxx * syy).sqrt() } else { 0.0 };
+    Ok(Some(DurationMetrics {
+        phones: pairs.len(),
+        mae_ms: 1000.0 * mae,
+        median_ae_ms: 1000.0 * median_ae,
+        correlation,
+    }))
+}

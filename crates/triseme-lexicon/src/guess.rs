@@ -25,7 +25,7 @@ const DIGIT_WORDS: [&str; 10] =
 
 /// The letter-name pronunciation of `letter` (`a` → `EY1`, not the article's `AH0`): the first
 /// variant of the dictionary's entry that carries a primary stress, else its first variant.
-pub(crate) fn letter_name<'d>(dict: &'d Dictionary, letter: char) -> Option<&'d [Phone]> {
+pub(crate) fn letter_name(dict: &Dictionary, letter: char) -> Option<&[Phone]> {
     let mut buf = [0u8; 4];
     let entry = dict.lookup(letter.encode_utf8(&mut buf))?;
     entry.iter().find(|v| v.iter().any(|p| p.stress == Some(Stress::Primary))).or_else(|| entry.get(0))

@@ -36,9 +36,9 @@ pub use dictionary::{
     CMUDICT, CMUDICT_LICENSE, CMUDICT_ORIGIN, Dictionary, Phone, Pronunciations, Stress, normalize_word,
 };
 pub use duration::{
-    Backoff, ClassStat, DurationClass, DurationModel, DurationParams, Explanation, FACTOR_NAMES,
-    MIN_DURATION, MannerClass, Neighbour, PhoneContext, PhonemeStat, Unit, WordPosition, contexts,
-    training_contexts,
+    Backoff, ClassStat, DurationClass, DurationMetrics, DurationModel, DurationParams, Explanation,
+    FACTOR_NAMES, MIN_DURATION, MannerClass, Neighbour, PhoneContext, PhonemeStat, Unit, WordPosition,
+    contexts, evaluate_durations, training_contexts,
 };
 pub use error::LexiconError;
 pub use text::{

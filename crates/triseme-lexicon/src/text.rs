@@ -147,8 +147,8 @@ fn pieces(text: &str) -> Vec<Piece<'_>> {
             let end = rest.find(|c: char| !is_word_char(c)).unwrap_or(rest.len());
             let (run, after) = rest.split_at(end);
             rest = after;
-            let core = run.trim_matches(|c: char| c == '-' || c == '.');
-            let tail_start = run.rfind(|c: char| c != '-' && c != '.').map_or(run.len(), |i| i + 1);
+            let core = run.trim_matches(['-', '.']);
+            let tail_start = run.trim_end_matches(['-', '.']).len();
             let trailing = &run[tail_start..];
             let punctuation_break = |s: &str| {
                 if s.contains('.') {
