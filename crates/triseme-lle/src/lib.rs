@@ -6,12 +6,14 @@
 //! `M = (I − W)ᵀ(I − W)`, and out-of-sample placement of any point. It knows nothing about
 //! phonemes: points in, coordinates out.
 //!
-//! Design choice: `M` is never dense. Its bottom eigenvectors come from one LOBPCG iteration
-//! preconditioned by the exact sparse Cholesky factor of `M + τI` (shift-and-invert), chosen
-//! when the symbolic analysis says the factor fits the budget; above it, the LLE of a subset
-//! with every other point placed out of sample (see [`EigenSolver`] and `docs/lle.md`). Every solve is verified (orthonormality, residuals) and a failure is an
-//! [`LleError`], never a silent result. Parameters are validated once ([`LleParams::validate`]
-//! → [`Lle`]) before any fit.
+//! Design choice: `M` is never dense. Its bottom eigenvectors come from LOBPCG preconditioned
+//! by the exact sparse Cholesky factor of `M + τI` (shift-and-invert), chosen when the symbolic
+//! analysis says the factor fits the budget; above it, the exact LLE of a subset with every
+//! other point placed out of sample, an approximation that is reported as such (see
+//! [`EigenSolver`] and `docs/lle.md`). Every solve is verified (orthonormality, residuals,
+//! orthogonality to the constant vector) and a failure is an [`LleError`], never a silent
+//! result. Parameters are validated once ([`LleParams::validate`] → [`Lle`]) before any fit.
+//! Setting `TRISEME_LLE_TRACE=1` prints factor sizes, timings and LOBPCG residuals to stderr.
 
 pub mod compare;
 mod eigen;
