@@ -9,23 +9,25 @@ use crate::{AlignError, CLIP_ORIGIN, prepare_clip};
 /// Analysis frame step of the energy detector, in seconds.
 pub const EVEN_FRAME_STEP: f64 = 0.010;
 
-/// A forced aligner that needs no recogniser: the speech region is where 10 ms frames are
-/// within [`EvenAligner::with_range_db`] (default 35 dB) of the loudest frame, and the
-/// transcript's phones (each word's first pronunciation) share it evenly; before and after it
-/// is `SIL`. There are no pauses between words.
+/// A forced aligner that needs no recogniser: the speech region runs from the first to the
+/// last 10 ms frame whose level (dB) is above `floor + fraction · (peak − floor)`, where
+/// `peak` is the loudest frame, `floor` the 10th-percentile frame (the background noise) and
+/// `fraction` [`EvenAligner::with_threshold_fraction`] (default 0.5); the transcript's phones
+/// (each word's first pronunciation) share that region evenly, and before and after it is
+/// `SIL`. There are no pauses between words.
 ///
 /// It is the fallback when the `pocketsphinx` feature is off, the baseline the recogniser's
 /// accuracy is compared with, and a second implementation of [`Aligner`].
 pub struct EvenAligner {
     pronouncer: Box<dyn Pronouncer>,
-    range_db: f64,
+    fraction: f64,
     min_phone: f64,
 }
 
 impl std::fmt::Debug for EvenAligner {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("EvenAligner")
-            .field("range_db", &self.range_db)
+            .field("fraction", &self.fraction)
             .field("min_phone", &self.min_phone)
             .finish()
     }
@@ -34,16 +36,16 @@ impl std::fmt::Debug for EvenAligner {
 impl EvenAligner {
     /// An aligner that looks words up in `pronouncer`.
     pub fn new(pronouncer: impl Pronouncer + 'static) -> EvenAligner {
-        EvenAligner { pronouncer: Box::new(pronouncer), range_db: 35.0, min_phone: 0.030 }
+        EvenAligner { pronouncer: Box::new(pronouncer), fraction: 0.5, min_phone: 0.030 }
     }
 
-    /// Frames quieter than the loudest by more than `range_db` dB count as silence.
+    /// Where between the noise floor (0) and the loudest frame (1) the speech threshold lies.
     ///
     /// # Panics
-    /// If `range_db` is not a positive finite number (a programming error, not user data).
-    pub fn with_range_db(mut self, range_db: f64) -> EvenAligner {
-        assert!(range_db.is_finite() && range_db > 0.0, "range_db must be positive, got {range_db}");
-        self.range_db = range_db;
+    /// If `fraction` is not in `[0, 1]` (a programming error, not user data).
+    pub fn with_threshold_fraction(mut self, fraction: f64) -> EvenAligner {
+        assert!((0.0..=1.0).contains(&fraction), "fraction must be in [0, 1], got {fraction}");
+        self.fraction = fraction;
         self
     }
 
@@ -84,12 +86,16 @@ impl EvenAligner {
         assemble(aligned, &words, duration)
     }
 
-    /// `(start, end)` in seconds of the frames within `range_db` of the loudest.
+    /// `(start, end)` in seconds of the frames from the first to the last above the threshold.
     fn speech_region(&self, clip: &AudioClip) -> (f64, f64) {
         let step = (EVEN_FRAME_STEP * f64::from(clip.sample_rate)).round().max(1.0) as usize;
-        let levels: Vec<f64> = clip.samples.chunks(step).map(crate::rms_dbfs).collect();
-        let loudest = levels.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let threshold = loudest - self.range_db;
+        // Digital silence (-inf dB) counts as a very quiet frame, so the arithmetic stays finite.
+        let levels: Vec<f64> = clip.samples.chunks(step).map(|c| crate::rms_dbfs(c).max(-200.0)).collect();
+        let mut sorted = levels.clone();
+        sorted.sort_by(f64::total_cmp);
+        let floor = sorted[sorted.len() / 10];
+        let peak = sorted[sorted.len() - 1];
+        let threshold = floor + self.fraction * (peak - floor);
         let first = levels.iter().position(|&l| l >= threshold).unwrap_or(0);
         let last = levels.iter().rposition(|&l| l >= threshold).unwrap_or(levels.len() - 1);
         let duration = clip.samples.len() as f64 / f64::from(clip.sample_rate);

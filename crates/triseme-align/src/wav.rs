@@ -230,12 +230,10 @@ fn describe_format(fmt: Option<FmtInfo>) -> String {
 fn header_error(e: hound::Error, fmt: Option<FmtInfo>, origin: &str) -> AlignError {
     let origin = origin.to_owned();
     match e {
-        hound::Error::IoError(io) if io.kind() == std::io::ErrorKind::UnexpectedEof => {
-            AlignError::Truncated {
-                origin,
-                detail: "the file ends inside the header, before the data chunk".to_owned(),
-            }
-        }
+        hound::Error::IoError(io) if is_short_read(&io) => AlignError::Truncated {
+            origin,
+            detail: "the file ends inside the header, before the data chunk".to_owned(),
+        },
         hound::Error::IoError(source) => AlignError::Io { origin, source },
         hound::Error::Unsupported | hound::Error::TooWide => {
             AlignError::Unsupported { origin, detail: describe_format(fmt) }
@@ -258,10 +256,15 @@ fn sample_error(
     read: usize,
 ) -> AlignError {
     match e {
-        hound::Error::IoError(io) if io.kind() == std::io::ErrorKind::UnexpectedEof => truncated(read),
+        hound::Error::IoError(io) if is_short_read(&io) => truncated(read),
         hound::Error::IoError(source) => AlignError::Io { origin: origin.to_owned(), source },
         other => {
             AlignError::Malformed { origin: origin.to_owned(), detail: format!("sample {read}: {other}") }
         }
     }
+}
+
+/// hound reports a short read as `UnexpectedEof` or as its own "Failed to read enough bytes."
+fn is_short_read(e: &std::io::Error) -> bool {
+    e.kind() == std::io::ErrorKind::UnexpectedEof || e.to_string().contains("read enough bytes")
 }
