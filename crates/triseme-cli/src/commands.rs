@@ -2,16 +2,12 @@
 
 use std::path::Path;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use triseme::synth::{SynthOptions, Synthesizer};
 use triseme::{Model, Progress};
 
 use crate::progress::Bars;
 use crate::{EvalArgs, SynthArgs, print_stdout, read_list};
-
-fn extension(path: &Path) -> String {
-    path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase()
-}
 
 pub(crate) fn synth(args: SynthArgs, bars: &Bars) -> Result<()> {
     let t0 = std::time::Instant::now();
@@ -50,35 +46,7 @@ pub(crate) fn write_animation(
     animation: &triseme_core::Animation,
     output: &Path,
 ) -> Result<()> {
-    match extension(output).as_str() {
-        "npy" => {
-            let frames = &animation.frames;
-            let mut data = Vec::with_capacity(frames.as_slice().len());
-            for t in 0..frames.frames() {
-                data.extend(model.registrar.to_corpus_frame(frames.frame(t), None)?);
-            }
-            triseme_formats::write_npy_f32(output, &[frames.frames(), frames.points(), 3], &data)?;
-        }
-        "csv" => {
-            let c = animation.coefficients.as_ref().context("the animation has no coefficients")?;
-            let mut text = String::from("frame,time");
-            for j in 0..c.cols() {
-                text.push_str(&format!(",c{}", j + 1));
-            }
-            text.push('\n');
-            for (n, row) in c.iter_rows().enumerate() {
-                text.push_str(&format!("{n},{:.6}", (n as f64 + 0.5) / animation.fps));
-                for v in row {
-                    text.push_str(&format!(",{v:.6}"));
-                }
-                text.push('\n');
-            }
-            triseme_formats::atomic::write_with(output, |w| w.write_all(text.as_bytes()))
-                .with_context(|| format!("writing {}", output.display()))?;
-        }
-        other => bail!("{}: unknown output format {other:?} (expected .npy or .csv)", output.display()),
-    }
-    Ok(())
+    triseme::export::write(model, animation, output).with_context(|| format!("writing {}", output.display()))
 }
 
 pub(crate) fn eval(args: EvalArgs, bars: &Bars) -> Result<()> {

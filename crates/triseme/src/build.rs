@@ -426,12 +426,31 @@ pub fn build(
     report.triphones = db.len();
     lap(&mut report, "triphone database");
 
+    // The mesh topology, when the corpus has one.
+    let topology = corpus.root.join(&config.corpus.topology);
+    let triangles = if topology.is_file() {
+        let mesh = triseme_formats::read_obj(&topology)?;
+        if mesh.vertices.len() != points {
+            return Err(Error::Insufficient(format!(
+                "{}: {} vertices, but the landmarks have {points} points",
+                topology.display(),
+                mesh.vertices.len()
+            )));
+        }
+        Some(mesh.triangles)
+    } else {
+        progress
+            .note(&format!("{}: no topology file; .glb output and previews need one", topology.display()));
+        None
+    };
+
     let model = Model {
         config_toml: config.to_toml(),
         corpus: corpus.root.display().to_string(),
         utterances: corpus.utterances.iter().map(|u| u.name.clone()).collect(),
         points,
         registrar,
+        triangles,
         mean_face,
         face_region,
         face_pca,

@@ -73,6 +73,9 @@ pub struct CorpusConfig {
     /// An alignment may end up to this many seconds after the motion does (GRID's
     /// alignments run to the video length, which can exceed the frames by a fraction of one).
     pub alignment_slack: f64,
+    /// The mesh topology (OBJ with `v`/`f` lines, vertex i = landmark i), relative to the
+    /// corpus directory; used for `.glb` and OBJ output and previews. Optional.
+    pub topology: String,
 }
 
 impl Default for CorpusConfig {
@@ -83,6 +86,7 @@ impl Default for CorpusConfig {
             phone_tier: "phones".to_owned(),
             max_gap: 40,
             alignment_slack: 0.08,
+            topology: "face_topology.obj".to_owned(),
         }
     }
 }

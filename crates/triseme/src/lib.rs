@@ -11,6 +11,7 @@ pub mod config;
 pub mod corpus;
 mod error;
 pub mod eval;
+pub mod export;
 pub mod model;
 pub mod progress;
 pub mod synth;

@@ -70,6 +70,8 @@ pub struct Model {
     /// The registration (reference + configuration), to align new recordings the same way and
     /// to map output back to the corpus's coordinate convention.
     pub registrar: Registrar,
+    /// The mesh's triangles (0-based landmark indices), from the corpus's topology file.
+    pub triangles: Option<Vec<[u32; 3]>>,
     /// The mean aligned face (`3P`, reference frame): what the face outside the PCA region shows.
     pub mean_face: Vec<f64>,
     /// Landmark indices of the face PCA region.

@@ -255,25 +255,32 @@ impl<'m> Synthesizer<'m> {
         let cost = triseme_selection::NegativeCosine;
         let mut out = Vec::with_capacity(chosen.len());
         for (i, slot) in selection.slots.iter().enumerate() {
-            let mut scored: Vec<(f64, usize, Unit)> = selector
-                .candidates(&slot.target)?
-                .into_iter()
-                .enumerate()
-                .filter(|(_, c)| c.unit != slot.candidate.unit)
-                .map(|(j, c)| {
-                    let here = db.join_point(c.unit);
-                    let mut local = THETA_WEIGHT * c.theta;
-                    if i > 0 {
-                        local +=
-                            triseme_core::ConcatenationCost::cost(&cost, db.join_point(chosen[i - 1]), here);
+            // Candidates come sorted by θ and φ only spans [−2, 2] per side: once k − 1 are
+            // scored, one whose weighted θ alone exceeds the worst kept score by more than
+            // the φ span cannot enter, nor can any after it.
+            let mut scored: Vec<(f64, usize, Unit)> = Vec::new();
+            let span = if i > 0 { 2.0 } else { 0.0 } + if i + 1 < chosen.len() { 2.0 } else { 0.0 };
+            for (j, c) in selector.candidates(&slot.target)?.into_iter().enumerate() {
+                if c.unit == slot.candidate.unit {
+                    continue;
+                }
+                if scored.len() >= k - 1 {
+                    scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                    scored.truncate(k - 1);
+                    if THETA_WEIGHT * c.theta - span / 2.0 > scored[k - 2].0 {
+                        break;
                     }
-                    if i + 1 < chosen.len() {
-                        local +=
-                            triseme_core::ConcatenationCost::cost(&cost, here, db.join_point(chosen[i + 1]));
-                    }
-                    (local, j, c.unit)
-                })
-                .collect();
+                }
+                let here = db.join_point(c.unit);
+                let mut local = THETA_WEIGHT * c.theta;
+                if i > 0 {
+                    local += triseme_core::ConcatenationCost::cost(&cost, db.join_point(chosen[i - 1]), here);
+                }
+                if i + 1 < chosen.len() {
+                    local += triseme_core::ConcatenationCost::cost(&cost, here, db.join_point(chosen[i + 1]));
+                }
+                scored.push((local, j, c.unit));
+            }
             scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
             let mut units = vec![slot.candidate.unit];
             units.extend(scored.into_iter().take(k - 1).map(|(_, _, u)| u));
