@@ -13,7 +13,7 @@ use std::time::Instant;
 
 use triseme_core::{Alignment, Phoneme, WordSegment};
 use triseme_lexicon::{
-    Dictionary, DurationModel, DurationParams, FACTOR_NAMES, PhoneContext, Unit, evaluate_durations,
+    Dictionary, DurationModel, DurationParams, FACTOR_NAMES, FACTORS, PhoneContext, Unit, evaluate_durations,
     training_contexts,
 };
 
@@ -78,6 +78,23 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         println!(
             "{name:<34} {:>6} {:>9.2} {:>9.2} {:>7.3}",
             m.phones, m.mae_ms, m.median_ae_ms, m.correlation
+        );
+    }
+    println!("ablation (held-out MAE ms / r):");
+    for f in 0..FACTORS {
+        let mut only = [false; FACTORS];
+        only[f] = true;
+        let mut without = [true; FACTORS];
+        without[f] = false;
+        let fit = |factors| {
+            DurationModel::fit_with(train, &DurationParams { factors, ..DurationParams::default() })
+        };
+        let (m_only, m_without) = (fit(only)?, fit(without)?);
+        let a = evaluate_durations(test, |c| m_only.predict(c))?.ok_or("no phones")?;
+        let b = evaluate_durations(test, |c| m_without.predict(c))?.ok_or("no phones")?;
+        println!(
+            "  {:<24} alone {:>6.2} / {:.3}   all but it {:>6.2} / {:.3}",
+            FACTOR_NAMES[f], a.mae_ms, a.correlation, b.mae_ms, b.correlation
         );
     }
     let m = evaluate_durations(train, |c| model.predict(c))?.ok_or("no training phones")?;

@@ -237,8 +237,9 @@ pub fn contexts(units: &[Unit<'_>]) -> Vec<PhoneContext> {
         .collect()
 }
 
-/// Number of context factors and the levels of each.
-const FACTORS: usize = 5;
+/// Number of context factors.
+pub const FACTORS: usize = 5;
+/// The levels of each factor.
 const LEVELS: [usize; FACTORS] = [10, 2, 4, 4, 5];
 const CLASSES: usize = 3;
 /// Names of the factors, in table order (as serialised and as [`Explanation`] lists them).
@@ -266,13 +267,22 @@ pub struct DurationParams {
     /// A phoneme's intercept from `n` samples is `(n μ_p + prior μ_class) / (n + prior)`
     /// (default 3).
     pub prior: f64,
-    /// Backfitting sweeps (default 10).
+    /// Backfitting sweeps (default 10; 0 fits the per-phoneme intercepts alone).
     pub iterations: usize,
+    /// Which context factors to fit, in [`FACTOR_NAMES`] order (default all); a factor left
+    /// out keeps offsets of 0. For ablations.
+    pub factors: [bool; FACTORS],
 }
 
 impl Default for DurationParams {
     fn default() -> Self {
-        DurationParams { min_duration: MIN_DURATION, shrinkage: 5.0, prior: 3.0, iterations: 10 }
+        DurationParams {
+            min_duration: MIN_DURATION,
+            shrinkage: 5.0,
+            prior: 3.0,
+            iterations: 10,
+            factors: [true; FACTORS],
+        }
     }
 }
 
@@ -533,7 +543,7 @@ impl DurationModel {
         };
         update_mu(&effects, &mut mu);
         for _ in 0..params.iterations {
-            for f in 0..FACTORS {
+            for f in (0..FACTORS).filter(|&f| params.factors[f]) {
                 let mut groups: Vec<Vec<f64>> = vec![Vec::new(); effects[f].len()];
                 for i in 0..y.len() {
                     groups[cells[i][f]].push(y[i] - mu[pid[i]] - total(&effects, i, Some(f)));

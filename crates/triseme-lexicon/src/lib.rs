@@ -37,8 +37,8 @@ pub use dictionary::{
 };
 pub use duration::{
     Backoff, ClassStat, DurationClass, DurationMetrics, DurationModel, DurationParams, Explanation,
-    FACTOR_NAMES, MIN_DURATION, MannerClass, Neighbour, PhoneContext, PhonemeStat, Unit, WordPosition,
-    contexts, evaluate_durations, training_contexts,
+    FACTOR_NAMES, FACTORS, MIN_DURATION, MannerClass, Neighbour, PhoneContext, PhonemeStat, Unit,
+    WordPosition, contexts, evaluate_durations, training_contexts,
 };
 pub use error::LexiconError;
 pub use text::{

@@ -349,3 +349,31 @@ proptest! {
         prop_assert!(e.effects.iter().all(|x| x.is_finite()));
     }
 }
+
+#[test]
+fn factors_can_be_left_out() {
+    let (train, _) = fixture_split();
+    let none =
+        DurationModel::fit_with(train, &DurationParams { factors: [false; 5], ..DurationParams::default() })
+            .unwrap();
+    let no_sweep =
+        DurationModel::fit_with(train, &DurationParams { iterations: 0, ..DurationParams::default() })
+            .unwrap();
+    assert_eq!(none, no_sweep, "no factor fitted = the per-phoneme intercepts alone");
+    let mut only_position = [false; 5];
+    only_position[0] = true;
+    let m = DurationModel::fit_with(
+        train,
+        &DurationParams { factors: only_position, ..DurationParams::default() },
+    )
+    .unwrap();
+    for f in 1..5 {
+        for class in [DurationClass::Vowel, DurationClass::VoicedConsonant, DurationClass::VoicelessConsonant]
+        {
+            assert!((0..12).filter_map(|l| m.effect(f, class, l)).all(|e| e == 0.0));
+        }
+    }
+    assert!((0..10).filter_map(|l| m.effect(0, DurationClass::Vowel, l)).any(|e| e != 0.0));
+    assert_eq!(m.effect(5, DurationClass::Vowel, 0), None);
+    assert_eq!(m.effect(1, DurationClass::Vowel, 2), None);
+}
