@@ -151,6 +151,15 @@ impl Dictionary {
     /// lower-cased; phones go through [`Phoneme::parse_label`] and a vowel's trailing stress
     /// digit is kept as [`Stress`]. Errors name `origin` and the 1-based line.
     pub fn parse(text: &str, origin: &str) -> Result<Dictionary, LexiconError> {
+        // Offsets are u32 (the arenas stay compact); no real dictionary comes near 4 GiB.
+        if u32::try_from(text.len()).is_err() {
+            return Err(LexiconError::DictionaryLine {
+                origin: origin.to_owned(),
+                line: 0,
+                message: "dictionary text is larger than 4 GiB",
+                text: format!("{} bytes", text.len()),
+            });
+        }
         let mut index: FastMap<Box<str>, Entry> =
             FastMap::with_capacity_and_hasher(text.len() / 28, BuildHasherDefault::default());
         // (word id, variant number, start, len, line), sorted into per-word blocks afterwards.
