@@ -12,9 +12,10 @@ fn to_f32(v: &[f64]) -> Vec<f32> {
 
 #[test]
 fn one_khz_stays_one_khz_with_its_amplitude() {
-    for from in [8_000, 11_025, 22_050, 32_000, 44_100, 48_000, 96_000] {
+    for from in [8_000, 11_025, 22_050, 32_000, 44_100, 44_117, 48_000, 96_000] {
         let input = to_f32(&tone(1000.0, 0.8, from, 1.0));
         let out = resample(&input, from, 16_000);
+        // 44 117 Hz shares no factor with 16 kHz: the per-tap path, not the filter bank.
         assert_eq!(out.len(), 16_000);
         let (amp, residual) = fit_tone(&out, 16_000, 1000.0, 300);
         assert!((amp / 0.8 - 1.0).abs() < 0.01, "{from} Hz: amplitude {amp}");
