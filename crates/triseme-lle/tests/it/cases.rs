@@ -27,7 +27,7 @@ pub struct Case {
 /// Every case the agreement test checks.
 pub const CASES: &[Case] = &[
     Case { name: "lle-star-17000", input: Input::Star { n: 17_000, seed: 42 } },
-    // Case { name: "lle-grid-lips", input: Input::Npy("fixtures/reference/grid-lips-8d.npy") },
+    Case { name: "lle-grid-lips", input: Input::Npy("fixtures/reference/grid-lips-8d.npy") },
 ];
 
 /// The workspace root.
