@@ -8,7 +8,9 @@
 //!
 //! Options: `--aligner sphinx|even` (default `sphinx` when the feature is on), `--data DIR`
 //! (default: `$TRISEME_GRID_DIR`, else the bundled `fixtures/grid-s1`), `--verbose` (one line
-//! per utterance); anything after `--` goes to PocketSphinx as extra options.
+//! per utterance), `--diff` (the phone sequences of utterances whose speech phones differ from
+//! the reference's); anything after `--` goes to PocketSphinx as extra options (name/value
+//! pairs, replacing the crate's value for a name it sets).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -30,12 +32,14 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let mut aligner = if cfg!(feature = "pocketsphinx") { "sphinx".to_owned() } else { "even".to_owned() };
     let mut data: Option<PathBuf> = std::env::var_os("TRISEME_GRID_DIR").map(PathBuf::from);
     let mut verbose = false;
+    let mut diff = false;
     let mut extra: Vec<String> = Vec::new();
     while let Some(a) = args.next() {
         match a.as_str() {
             "--aligner" => aligner = args.next().ok_or("--aligner needs a value")?,
             "--data" => data = Some(PathBuf::from(args.next().ok_or("--data needs a value")?)),
             "--verbose" => verbose = true,
+            "--diff" => diff = true,
             "--" => extra.extend(args.by_ref()),
             other => return Err(format!("unknown argument {other:?}").into()),
         }
@@ -75,6 +79,14 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         };
         if speech(&reference) == speech(&got.alignment) {
             same_sequence += 1;
+        } else if diff {
+            let show =
+                |v: Vec<triseme_core::Phoneme>| v.iter().map(|p| p.symbol()).collect::<Vec<_>>().join(" ");
+            println!(
+                "{utt} \"{text}\"\n  reference: {}\n  aligned:   {}",
+                show(speech(&reference)),
+                show(speech(&got.alignment))
+            );
         }
         if verbose {
             println!(
