@@ -7,7 +7,7 @@ use triseme::synth::{SynthOptions, Synthesizer};
 use triseme::{Model, Progress};
 
 use crate::progress::Bars;
-use crate::{EvalArgs, SynthArgs, print_stdout, read_list};
+use crate::{EmbedCommand, EvalArgs, SynthArgs, print_stdout, read_list};
 
 pub(crate) fn synth(args: SynthArgs, bars: &Bars) -> Result<()> {
     let t0 = std::time::Instant::now();
@@ -122,5 +122,57 @@ pub(crate) fn eval(args: EvalArgs, bars: &Bars) -> Result<()> {
         triseme_formats::atomic::write_with(path, |w| w.write_all(text.as_bytes()))
             .with_context(|| format!("writing {}", path.display()))?;
     }
+    Ok(())
+}
+
+pub(crate) fn embed(cmd: EmbedCommand, bars: &Bars) -> Result<()> {
+    use triseme_core::Embedding;
+    let (input, output) = match &cmd {
+        EmbedCommand::Lle { input, output, .. } | EmbedCommand::Pca { input, output, .. } => (input, output),
+    };
+    let array = triseme_formats::read_npy(input)?;
+    let dtype = array.dtype();
+    let points =
+        array.into_matrix().with_context(|| format!("{}: expected an N×D array", input.display()))?;
+    let t0 = std::time::Instant::now();
+    let (result, what) = match cmd {
+        EmbedCommand::Lle { neighbors, dim, reg, .. } => {
+            bars.stage("LLE", None);
+            let lle = triseme_lle::LleParams { neighbors, dim, reg, ..triseme_lle::LleParams::default() }
+                .validate()?;
+            let fit = lle.fit(&points).with_context(|| format!("LLE of {}", input.display()))?;
+            let coordinates = triseme_core::Embedded::coordinates(&fit).clone();
+            (coordinates, format!("LLE ({:?})", fit.report().solver))
+        }
+        EmbedCommand::Pca { dim, .. } => {
+            bars.stage("PCA", None);
+            let pca =
+                triseme_pca::Pca::fit_matrix(&triseme_pca::PcaParams { components: dim, every: 1 }, &points)
+                    .with_context(|| format!("PCA of {}", input.display()))?;
+            let explained: f64 = pca.explained_variance_ratio().iter().sum();
+            (
+                pca.project_all(points.iter_rows())?,
+                format!("PCA ({} components, {:.2}% of the variance)", pca.components(), 100.0 * explained),
+            )
+        }
+    };
+    bars.finish();
+    let shape = [result.rows(), result.cols()];
+    match dtype {
+        triseme_formats::NpyDtype::F64 => triseme_formats::write_npy_f64(output, &shape, result.as_slice())?,
+        _ => {
+            let data: Vec<f32> = result.as_slice().iter().map(|&v| v as f32).collect();
+            triseme_formats::write_npy_f32(output, &shape, &data)?
+        }
+    }
+    bars.note(&format!(
+        "{}: {} {} points of {} dims → {} dims in {:.2} s",
+        output.display(),
+        what,
+        points.rows(),
+        points.cols(),
+        result.cols(),
+        t0.elapsed().as_secs_f64()
+    ));
     Ok(())
 }

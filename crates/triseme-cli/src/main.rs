@@ -53,6 +53,39 @@ enum Command {
     Synth(SynthArgs),
     /// Resynthesise every utterance of a held-out corpus and compare with the recording.
     Eval(EvalArgs),
+    /// Run one analysis stage alone on an N×D point set (NPY, f32 or f64).
+    #[command(subcommand)]
+    Embed(EmbedCommand),
+}
+
+#[derive(Subcommand)]
+enum EmbedCommand {
+    /// Standard LLE (Roweis & Saul) with a sparse eigen-solver: N×D in, N×d out.
+    Lle {
+        /// Neighbours per point.
+        #[arg(long, default_value_t = 6)]
+        neighbors: usize,
+        /// Output dimension.
+        #[arg(long, default_value_t = 6)]
+        dim: usize,
+        /// Regularisation of the local weights (scikit-learn's convention).
+        #[arg(long, default_value_t = 1e-3)]
+        reg: f64,
+        /// Input points.
+        input: PathBuf,
+        /// Output coordinates (written with the input's float type).
+        output: PathBuf,
+    },
+    /// PCA: N×D in, N×K coefficients out.
+    Pca {
+        /// Number of components.
+        #[arg(long)]
+        dim: usize,
+        /// Input points.
+        input: PathBuf,
+        /// Output coefficients (written with the input's float type).
+        output: PathBuf,
+    },
 }
 
 #[derive(clap::Args)]
@@ -191,6 +224,7 @@ fn run(cli: Cli) -> Result<()> {
         }
         Command::Synth(args) => commands::synth(args, &bars)?,
         Command::Eval(args) => commands::eval(args, &bars)?,
+        Command::Embed(cmd) => commands::embed(cmd, &bars)?,
     }
     Ok(())
 }
