@@ -52,7 +52,9 @@ pub fn decode_wav_native(bytes: &[u8], origin: &str) -> Result<AudioClip, AlignE
         return Err(AlignError::BadSampleRate { origin: origin.to_owned(), sample_rate: 0 });
     }
     let frames = reader.duration() as usize;
-    let mut mono = Vec::with_capacity(frames);
+    // The header's frame count is not trusted for the allocation: a 60-byte file may claim 4 G frames.
+    let block = channels * usize::from(spec.bits_per_sample).div_ceil(8);
+    let mut mono = Vec::with_capacity(frames.min(bytes.len() / block.max(1)));
     let truncated = |read: usize| AlignError::Truncated {
         origin: origin.to_owned(),
         detail: format!(

@@ -224,3 +224,47 @@ fn clips_are_checked_like_files() {
     let e = prepare_clip(&AudioClip { sample_rate: 16_000, samples }, CLIP_ORIGIN).unwrap_err();
     assert_eq!(e.to_string(), "<audio clip>: sample 3 is NaN, not a finite number");
 }
+
+mod no_panic {
+    use proptest::prelude::*;
+
+    use super::header;
+    use crate::support::{tone, wav_bytes};
+
+    proptest! {
+        #[test]
+        fn arbitrary_bytes(bytes in proptest::collection::vec(any::<u8>(), 0..200)) {
+            let _ = triseme_align::decode_wav(&bytes, "fuzz.wav");
+        }
+
+        #[test]
+        fn damaged_valid_files(
+            cut in 0usize..400,
+            flips in proptest::collection::vec((0usize..120, any::<u8>()), 0..6),
+            bits in prop_oneof![Just(8u16), Just(16), Just(24), Just(32)],
+        ) {
+            let mut bytes = wav_bytes(&[tone(500.0, 0.4, 8_000, 0.02)], 8_000, bits, false);
+            for (at, value) in flips {
+                if at < bytes.len() {
+                    bytes[at] = value;
+                }
+            }
+            bytes.truncate(bytes.len().saturating_sub(cut));
+            let _ = triseme_align::decode_wav(&bytes, "fuzz.wav");
+        }
+
+        #[test]
+        fn lying_headers(tag in any::<u16>(), bits in any::<u16>(), data in proptest::collection::vec(any::<u8>(), 0..64)) {
+            let _ = triseme_align::decode_wav(&header(tag, bits.max(8), &data), "fuzz.wav");
+        }
+    }
+
+    #[test]
+    fn a_header_claiming_billions_of_frames_is_truncated_not_an_allocation() {
+        let mut bytes = header(0x0001, 16, &[1, 2, 3, 4]);
+        let n = bytes.len();
+        bytes[n - 8..n - 4].copy_from_slice(&0xFFFF_FFF0u32.to_le_bytes());
+        let e = triseme_align::decode_wav(&bytes, "big.wav").unwrap_err();
+        assert!(matches!(e, triseme_align::AlignError::Truncated { .. }), "{e:?}");
+    }
+}
