@@ -98,7 +98,7 @@ fn gcd(mut a: u64, mut b: u64) -> u64 {
 /// the module docs. Equal rates return a copy.
 ///
 /// Output positions repeat with period `to / gcd(from, to)`; when that many phases of the
-/// kernel fit in [`MAX_CACHED_COEFFICIENTS`] they are computed once (a polyphase filter bank),
+/// kernel fit in 2^21 coefficients (16 MiB) they are computed once (a polyphase filter bank),
 /// otherwise each tap reads the table. Both give the same bits.
 ///
 /// # Panics
