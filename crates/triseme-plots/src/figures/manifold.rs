@@ -1,0 +1,175 @@
+//! Fig. 3: the LLE manifold, coloured by phoneme class, with the star axes.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+use triseme_core::Matrix;
+
+use crate::PlotError;
+use crate::figure::{DrawError, Figure, panels, sealed::Draw};
+use crate::style::{
+    Check, LEGEND_HEIGHT, LegendMark, PointClass, bounds, caption_style, legend, padded, rgb, title_style,
+};
+
+/// The star model drawn over the manifold: a line from the centre to each branch extremity.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StarLines {
+    /// The star's centre, one coordinate per embedding dimension.
+    pub centre: Vec<f64>,
+    /// Each branch's extremity, in the fixed axis order.
+    pub extremities: Vec<Vec<f64>>,
+    /// A label per extremity (e.g. `"axis 1"` or the phoneme it points to), or empty for
+    /// `1, 2, ...`.
+    pub labels: Vec<String>,
+}
+
+/// The LLE manifold (the paper's Fig. 3): one scatter panel per pair of embedding dimensions,
+/// points coloured by phoneme class, the star axes as black lines from the centre.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ManifoldFigure {
+    /// Title on top.
+    pub title: String,
+    /// Embedded points, `N × d`.
+    pub points: Matrix,
+    /// The class of each point (`N` entries).
+    pub classes: Vec<PointClass>,
+    /// The 0-based dimension pairs to show, one panel each (axes are labelled 1-based).
+    pub pairs: Vec<(usize, usize)>,
+    /// The star axes, if any.
+    pub star: Option<StarLines>,
+    /// Axis name prefix, e.g. `"LLE"` gives `LLE 1`, `LLE 2`, ...
+    pub axis_prefix: String,
+    /// Image size in pixels.
+    pub size: (u32, u32),
+}
+
+impl ManifoldFigure {
+    /// A figure of `points` with [`ManifoldFigure::default_pairs`], no star, 1000 × 900 pixels.
+    pub fn new(title: impl Into<String>, points: Matrix, classes: Vec<PointClass>) -> ManifoldFigure {
+        let pairs = ManifoldFigure::default_pairs(points.cols());
+        ManifoldFigure {
+            title: title.into(),
+            points,
+            classes,
+            pairs,
+            star: None,
+            axis_prefix: "LLE".into(),
+            size: (1000, 900),
+        }
+    }
+
+    /// `(0,1), (0,2), (1,2), (2,3)`, keeping those that exist for `dims` dimensions.
+    pub fn default_pairs(dims: usize) -> Vec<(usize, usize)> {
+        [(0, 1), (0, 2), (1, 2), (2, 3)].into_iter().filter(|&(_, j)| j < dims).collect()
+    }
+}
+
+impl Figure for ManifoldFigure {
+    fn title(&self) -> &str {
+        &self.title
+    }
+
+    fn size(&self) -> (u32, u32) {
+        self.size
+    }
+}
+
+impl Draw for ManifoldFigure {
+    fn validate(&self) -> Result<(), PlotError> {
+        let c = Check { figure: &self.title };
+        c.non_empty("points", self.points.rows())?;
+        c.length("classes", self.points.rows(), self.classes.len())?;
+        c.non_empty("pairs", self.pairs.len())?;
+        for (k, &(i, j)) in self.pairs.iter().enumerate() {
+            c.dim(&format!("pairs[{k}]"), i, self.points.cols())?;
+            c.dim(&format!("pairs[{k}]"), j, self.points.cols())?;
+        }
+        c.matrix("points", &self.points)?;
+        if let Some(star) = &self.star {
+            c.length("star centre", self.points.cols(), star.centre.len())?;
+            c.values("star centre", &star.centre)?;
+            for (k, e) in star.extremities.iter().enumerate() {
+                c.length(&format!("star extremity {k}"), self.points.cols(), e.len())?;
+                c.values(&format!("star extremity {k}"), e)?;
+            }
+            if !star.labels.is_empty() {
+                c.length("star labels", star.extremities.len(), star.labels.len())?;
+            }
+        }
+        Ok(())
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError> {
+        let body = root.titled(&self.title, title_style())?;
+        let (_, h) = body.dim_in_pixel();
+        let (body, legend_area) = body.split_vertically(h.saturating_sub(LEGEND_HEIGHT));
+        let mut order: Vec<usize> = (0..self.points.rows()).collect();
+        order.sort_by_key(|&r| (self.classes[r].z_order(), r));
+        for (area, &(i, j)) in panels(&body, self.pairs.len()).iter().zip(&self.pairs) {
+            let star_i =
+                self.star.iter().flat_map(|s| s.extremities.iter().map(|e| e[i]).chain([s.centre[i]]));
+            let star_j =
+                self.star.iter().flat_map(|s| s.extremities.iter().map(|e| e[j]).chain([s.centre[j]]));
+            let (x0, x1) = bounds(self.points.iter_rows().map(|r| r[i]).chain(star_i)).unwrap_or((0.0, 1.0));
+            let (y0, y1) = bounds(self.points.iter_rows().map(|r| r[j]).chain(star_j)).unwrap_or((0.0, 1.0));
+            let mut chart = ChartBuilder::on(area)
+                .margin(8)
+                .caption(
+                    format!("{} {} vs {} {}", self.axis_prefix, j + 1, self.axis_prefix, i + 1),
+                    caption_style(),
+                )
+                .x_label_area_size(34)
+                .y_label_area_size(50)
+                .build_cartesian_2d(padded(x0, x1), padded(y0, y1))?;
+            chart
+                .configure_mesh()
+                .light_line_style(RGBColor(235, 235, 235))
+                .x_labels(7)
+                .y_labels(7)
+                .x_desc(format!("{} {}", self.axis_prefix, i + 1))
+                .y_desc(format!("{} {}", self.axis_prefix, j + 1))
+                .draw()?;
+            chart.draw_series(order.iter().map(|&r| {
+                let p = self.points.row(r);
+                Circle::new((p[i], p[j]), 2, rgb(self.classes[r].colour()).mix(0.75).filled())
+            }))?;
+            let (xr, yr) = (padded(x0, x1), padded(y0, y1));
+            if let Some(star) = &self.star {
+                let c = (star.centre[i], star.centre[j]);
+                for (k, e) in star.extremities.iter().enumerate() {
+                    let tip = (e[i], e[j]);
+                    chart.draw_series(std::iter::once(PathElement::new(
+                        vec![c, tip],
+                        BLACK.stroke_width(2),
+                    )))?;
+                    chart.draw_series(std::iter::once(Circle::new(tip, 4, BLACK.filled())))?;
+                    let label = star.labels.get(k).cloned().unwrap_or_else(|| format!("{}", k + 1));
+                    // Keep the label inside the panel: left of tips near the right edge,
+                    // below tips near the top.
+                    let fx = (tip.0 - xr.start) / (xr.end - xr.start);
+                    let fy = (tip.1 - yr.start) / (yr.end - yr.start);
+                    let (dx, h) = if fx > 0.85 { (-7, HPos::Right) } else { (7, HPos::Left) };
+                    let (dy, v) = if fy > 0.9 { (7, VPos::Top) } else { (-7, VPos::Bottom) };
+                    let style = caption_style().pos(Pos::new(h, v));
+                    chart.draw_series(std::iter::once(
+                        EmptyElement::at(tip) + Text::new(label, (dx, dy), style),
+                    ))?;
+                }
+                chart.draw_series(std::iter::once(
+                    EmptyElement::at(c) + Rectangle::new([(-4, -4), (4, 4)], BLACK.filled()),
+                ))?;
+            }
+        }
+        let mut entries: Vec<(String, LegendMark)> = PointClass::ALL
+            .iter()
+            .filter_map(|&class| {
+                let n = self.classes.iter().filter(|&&c| c == class).count();
+                (n > 0).then(|| (format!("{} ({n})", class.name()), LegendMark::Dot(rgb(class.colour()))))
+            })
+            .collect();
+        if self.star.is_some() {
+            entries.push(("star axes".into(), LegendMark::Line(BLACK)));
+        }
+        legend(&legend_area, &entries)
+    }
+}
