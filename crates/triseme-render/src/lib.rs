@@ -34,5 +34,6 @@ pub use encode::{encode_gif, encode_png, gif_delays, write_atomic, write_gif, wr
 pub use error::RenderError;
 pub use image::RgbImage;
 pub use scene::{
-    Convention, Layout, RenderInput, RenderOptions, Shading, View, drop_triangles_within, render_frames,
+    Convention, Layout, RenderInput, RenderOptions, Renderer, Shading, View, drop_triangles_within,
+    render_frames,
 };

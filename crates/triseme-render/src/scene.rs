@@ -218,6 +218,7 @@ fn validate(o: &RenderOptions) -> Result<(), RenderError> {
 }
 
 /// Per-view camera: rotation and the 2-D centre of the framed box.
+#[derive(Debug)]
 struct Camera {
     cos: f32,
     sin: f32,
@@ -225,6 +226,7 @@ struct Camera {
 }
 
 /// Everything fixed for the whole animation.
+#[derive(Debug)]
 struct Frame3 {
     convention: [f32; 3],
     centre: [f32; 3],
@@ -451,67 +453,117 @@ fn strip_height(o: &RenderOptions) -> u32 {
     if o.labels { HEIGHT * o.text_scale + 4 * o.text_scale } else { 0 }
 }
 
-/// Renders every frame of the animation (and the truth beside it) as composed preview images:
-/// one panel per view, the truth in a second row or to the right (see [`Layout`]), a label strip
-/// over each panel and a footer with the frame counter `FRAME t/T` (1-based), when
-/// [`RenderOptions::labels`] is on.
-///
-/// Framing is fixed for the whole animation: the box of every drawable vertex of every frame of
-/// both sequences, seen from each view, fits its panel within the margin, at one scale for all
-/// views, so sizes are comparable across views and between the two rows. Triangles with a
-/// non-finite corner are skipped; a panel with nothing drawable says `NO DATA`.
-pub fn render_frames(input: &RenderInput<'_>) -> Result<Vec<RgbImage>, RenderError> {
-    let o = &input.options;
-    validate(o)?;
-    let anim = input.animation;
-    if anim.frames() == 0 {
-        return Err(RenderError::NoFrames { which: "main" });
-    }
-    if input.triangles.is_empty() {
-        return Err(RenderError::EmptyMesh);
-    }
-    for (ti, t) in input.triangles.iter().enumerate() {
-        if let Some(&index) = t.iter().find(|&&i| i >= anim.points()) {
-            return Err(RenderError::TriangleIndex { triangle: ti, index, vertices: anim.points() });
-        }
-    }
-    let mut seqs = vec![anim];
-    if let Some(truth) = input.truth {
-        if truth.frames() == 0 {
-            return Err(RenderError::NoFrames { which: "truth" });
-        }
-        if truth.points() != anim.points() {
-            return Err(RenderError::VertexCountMismatch { main: anim.points(), truth: truth.points() });
-        }
-        seqs.push(truth);
-    }
-    let triangles = drop_triangles_within(input.triangles, &o.drop_within);
-    if triangles.is_empty() {
-        return Err(RenderError::EmptyMesh);
-    }
-    let used = used_vertices(&triangles, anim.points());
-    let geom = framing(&seqs, &used, &triangles, o)?;
-    let light = normalise(o.light).expect("validated light");
+/// A validated, framed render job that draws one composed frame at a time, for callers that
+/// stream frames (e.g. to a PNG folder) instead of holding them all; [`render_frames`] draws
+/// them all.
+#[derive(Debug)]
+pub struct Renderer<'a> {
+    options: &'a RenderOptions,
+    seqs: Vec<&'a LandmarkSeq>,
+    triangles: Vec<[usize; 3]>,
+    used: Vec<usize>,
+    geom: Frame3,
+    light: [f32; 3],
+    cols: u32,
+    rows: u32,
+    strip: u32,
+    total: usize,
+}
 
-    let views = o.views.len() as u32;
-    let strip = strip_height(o);
-    let (pw, ph) = (o.panel_width, o.panel_height + strip);
-    let (cols, rows) = match (seqs.len(), o.layout) {
-        (1, _) => (views, 1),
-        (_, Layout::TruthBelow) => (views, 2),
-        (_, Layout::TruthRight) => (2 * views, 1),
-    };
-    let total = seqs.iter().map(|s| s.frames()).max().unwrap_or(0);
-    let mut scratch = PanelGeometry { screen: Vec::new(), view: Vec::new() };
-    let mut out = Vec::with_capacity(total);
-    for t in 0..total {
-        let mut image = RgbImage::new(cols * pw, rows * ph + strip, WHITE);
-        for (r, seq) in seqs.iter().enumerate() {
+impl<'a> Renderer<'a> {
+    /// Checks the input and fixes the framing for the whole animation.
+    pub fn new(input: &'a RenderInput<'a>) -> Result<Renderer<'a>, RenderError> {
+        let o = &input.options;
+        validate(o)?;
+        let anim = input.animation;
+        if anim.frames() == 0 {
+            return Err(RenderError::NoFrames { which: "main" });
+        }
+        if input.triangles.is_empty() {
+            return Err(RenderError::EmptyMesh);
+        }
+        for (ti, t) in input.triangles.iter().enumerate() {
+            if let Some(&index) = t.iter().find(|&&i| i >= anim.points()) {
+                return Err(RenderError::TriangleIndex { triangle: ti, index, vertices: anim.points() });
+            }
+        }
+        let mut seqs = vec![anim];
+        if let Some(truth) = input.truth {
+            if truth.frames() == 0 {
+                return Err(RenderError::NoFrames { which: "truth" });
+            }
+            if truth.points() != anim.points() {
+                return Err(RenderError::VertexCountMismatch { main: anim.points(), truth: truth.points() });
+            }
+            seqs.push(truth);
+        }
+        let triangles = drop_triangles_within(input.triangles, &o.drop_within);
+        if triangles.is_empty() {
+            return Err(RenderError::EmptyMesh);
+        }
+        let used = used_vertices(&triangles, anim.points());
+        let geom = framing(&seqs, &used, &triangles, o)?;
+        let light = normalise(o.light).expect("validated light");
+        let views = o.views.len() as u32;
+        let (cols, rows) = match (seqs.len(), o.layout) {
+            (1, _) => (views, 1),
+            (_, Layout::TruthBelow) => (views, 2),
+            (_, Layout::TruthRight) => (2 * views, 1),
+        };
+        let total = seqs.iter().map(|s| s.frames()).max().unwrap_or(0);
+        Ok(Renderer {
+            options: o,
+            seqs,
+            triangles,
+            used,
+            geom,
+            light,
+            cols,
+            rows,
+            strip: strip_height(o),
+            total,
+        })
+    }
+
+    /// Number of output frames: the longer sequence's.
+    pub fn frames(&self) -> usize {
+        self.total
+    }
+
+    /// Width and height of every output frame.
+    pub fn size(&self) -> (u32, u32) {
+        let ph = self.options.panel_height + self.strip;
+        (self.cols * self.options.panel_width, self.rows * ph + self.strip)
+    }
+
+    /// Draws output frame `t`.
+    ///
+    /// # Panics
+    /// If `t >= self.frames()`.
+    pub fn render(&self, t: usize) -> RgbImage {
+        assert!(t < self.total, "frame {t} of {}", self.total);
+        let o = self.options;
+        let views = o.views.len() as u32;
+        let (pw, ph) = (o.panel_width, o.panel_height + self.strip);
+        let (cols, rows, strip) = (self.cols, self.rows, self.strip);
+        let (w, h) = self.size();
+        let mut image = RgbImage::new(w, h, WHITE);
+        let mut scratch = PanelGeometry { screen: Vec::new(), view: Vec::new() };
+        for (r, seq) in self.seqs.iter().enumerate() {
             let frame = seq.frame(t.min(seq.frames() - 1));
             let base = if r == 0 { o.colour } else { o.truth_colour };
-            for (v, (view, cam)) in o.views.iter().zip(&geom.cameras).enumerate() {
-                let (panel, drawable) =
-                    draw_panel(frame, &triangles, &used, &geom, cam, o, base, light, &mut scratch);
+            for (v, (view, cam)) in o.views.iter().zip(&self.geom.cameras).enumerate() {
+                let (panel, drawable) = draw_panel(
+                    frame,
+                    &self.triangles,
+                    &self.used,
+                    &self.geom,
+                    cam,
+                    o,
+                    base,
+                    self.light,
+                    &mut scratch,
+                );
                 let (col, row) = match o.layout {
                     Layout::TruthBelow => (v as u32, r as u32),
                     Layout::TruthRight => (r as u32 * views + v as u32, 0),
@@ -525,7 +577,7 @@ pub fn render_frames(input: &RenderInput<'_>) -> Result<Vec<RgbImage>, RenderErr
                     font::draw_text(&mut image, tx, i64::from(y0 + strip + o.panel_height / 2), msg, s, INK);
                 }
                 if o.labels {
-                    let label = if seqs.len() > 1 {
+                    let label = if self.seqs.len() > 1 {
                         let row_label = if r == 0 { &o.main_label } else { &o.truth_label };
                         format!("{row_label} {}", view.name)
                     } else {
@@ -539,11 +591,11 @@ pub fn render_frames(input: &RenderInput<'_>) -> Result<Vec<RgbImage>, RenderErr
         }
         if o.labels {
             let s = o.text_scale;
-            let counter = fit(&format!("FRAME {}/{}", t + 1, total), cols * pw, s);
+            let counter = fit(&format!("FRAME {}/{}", t + 1, self.total), cols * pw, s);
             let pad = i64::from(2 * s);
             font::draw_text(&mut image, pad, i64::from(rows * ph) + pad, &counter, s, INK);
         }
-        // Thin separators between panels.
+        // Thin separators between panels (and above the footer).
         for c in 1..cols {
             for y in 0..rows * ph {
                 image.put_pixel(i64::from(c * pw), i64::from(y), GRID_LINE);
@@ -554,7 +606,21 @@ pub fn render_frames(input: &RenderInput<'_>) -> Result<Vec<RgbImage>, RenderErr
                 image.put_pixel(i64::from(x), i64::from(r * ph), GRID_LINE);
             }
         }
-        out.push(image);
+        image
     }
-    Ok(out)
+}
+
+/// Renders every frame of the animation (and the truth beside it) as composed preview images:
+/// one panel per view, the truth in a second row or to the right (see [`Layout`]), a label strip
+/// over each panel and a footer with the frame counter `FRAME t/T` (1-based), when
+/// [`RenderOptions::labels`] is on. Memory: `width × height × 3` bytes a frame; see
+/// [`Renderer`] to draw one frame at a time.
+///
+/// Framing is fixed for the whole animation: the box of every drawable vertex of every frame of
+/// both sequences, seen from each view, fits its panel within the margin, at one scale for all
+/// views, so sizes are comparable across views and between the two rows. Triangles with a
+/// non-finite corner are skipped; a panel with nothing drawable says `NO DATA`.
+pub fn render_frames(input: &RenderInput<'_>) -> Result<Vec<RgbImage>, RenderError> {
+    let r = Renderer::new(input)?;
+    Ok((0..r.frames()).map(|t| r.render(t)).collect())
 }

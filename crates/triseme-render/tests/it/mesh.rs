@@ -176,3 +176,20 @@ fn truth_goes_below_or_to_the_right_and_the_shorter_sequence_holds_its_last_fram
     .unwrap();
     assert_eq!((right[0].width(), right[0].height()), (400, 120 + 2 * STRIP));
 }
+
+#[test]
+fn the_streaming_renderer_draws_the_same_frames() {
+    let seq = utterance("bbbf7s");
+    let (_, tris) = canonical_face();
+    let v: Vec<f32> = (0..4).flat_map(|t| seq.frame(t * 10).to_vec()).collect();
+    let four = LandmarkSeq::new(4, 468, v).unwrap();
+    let options = RenderOptions { panel_width: 90, panel_height: 100, ..RenderOptions::default() };
+    let input = RenderInput { triangles: &tris, animation: &four, truth: Some(&four), options };
+    let all = render_frames(&input).unwrap();
+    let r = triseme_render::Renderer::new(&input).unwrap();
+    assert_eq!(r.frames(), 4);
+    assert_eq!(r.size(), (all[0].width(), all[0].height()));
+    for (t, f) in all.iter().enumerate().rev() {
+        assert_eq!(&r.render(t), f);
+    }
+}
