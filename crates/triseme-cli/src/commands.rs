@@ -14,7 +14,32 @@ pub(crate) fn synth(args: SynthArgs, bars: &Bars) -> Result<()> {
     let model = Model::load(&args.model)?;
     let config = model.config()?;
     let load = t0.elapsed();
-    let (phones, _) = triseme::corpus::read_alignment(&args.alignment, &config.corpus.phone_tier)?;
+    let (phones, words) = if let Some(path) = &args.alignment {
+        triseme::corpus::read_alignment(path, &config.corpus.phone_tier)?
+    } else if let Some(text) = &args.text {
+        let timed = triseme::text::timing(&model, text, args.rate, args.guess_unknown)?;
+        let guessed: Vec<&str> = timed.transcript.guessed().map(|w| w.written.as_str()).collect();
+        if !guessed.is_empty() {
+            bars.note(&format!("not in the dictionary, pronounced by rule: {}", guessed.join(", ")));
+        }
+        (timed.alignment, Some(timed.words))
+    } else if let (Some(audio), Some(transcript)) = (&args.audio, &args.transcript) {
+        let aligned = triseme::audio::align_file(audio, transcript)?;
+        if triseme::audio::ALIGNER == "even" {
+            bars.note("this build has no PocketSphinx: the phones are spread evenly over the speech (build with --features pocketsphinx for forced alignment)");
+        }
+        (aligned.alignment, Some(aligned.words))
+    } else {
+        unreachable!("clap requires --alignment, --text or --audio");
+    };
+    if let Some(path) = &args.timing {
+        triseme_formats::write_alignment_textgrid(
+            path,
+            &phones,
+            words.as_deref(),
+            triseme_formats::TextGridFormat::Long,
+        )?;
+    }
     let options = SynthOptions {
         fps: args.fps.unwrap_or(config.corpus.fps),
         cutoff_hz: (!args.no_filter).then_some(args.cutoff),

@@ -53,6 +53,17 @@ enum Command {
     Synth(SynthArgs),
     /// Resynthesise every utterance of a held-out corpus and compare with the recording.
     Eval(EvalArgs),
+    /// Force-align a transcript to a WAV file and write a TextGrid (tiers words, phones).
+    Align {
+        /// The audio (any sample rate and channel count).
+        audio: PathBuf,
+        /// The words spoken.
+        #[arg(long)]
+        transcript: String,
+        /// Output TextGrid.
+        #[arg(short, long)]
+        output: PathBuf,
+    },
     /// Run one analysis stage alone on an N×D point set (NPY, f32 or f64).
     #[command(subcommand)]
     Embed(EmbedCommand),
@@ -93,8 +104,26 @@ struct SynthArgs {
     /// The model bundle.
     model: PathBuf,
     /// The target timing: a TextGrid (tier `phones`), HTK .lab, TIMIT .phn or triseme JSON alignment.
+    #[arg(long, required_unless_present_any = ["text", "audio"], conflicts_with_all = ["text", "audio"])]
+    alignment: Option<PathBuf>,
+    /// Synthesise this text: words through the CMU dictionary, durations from the model.
+    #[arg(long, conflicts_with = "audio")]
+    text: Option<String>,
+    /// Synthesise this audio (WAV): the transcript is force-aligned to it.
+    #[arg(long, requires = "transcript")]
+    audio: Option<PathBuf>,
+    /// The words spoken in --audio.
     #[arg(long)]
-    alignment: PathBuf,
+    transcript: Option<String>,
+    /// Speaking rate for --text (2 = twice as fast).
+    #[arg(long, default_value_t = 1.0)]
+    rate: f64,
+    /// For --text: pronounce words missing from the dictionary by letter-to-sound rules.
+    #[arg(long)]
+    guess_unknown: bool,
+    /// Also write the timing used (TextGrid with words and phones tiers).
+    #[arg(long)]
+    timing: Option<PathBuf>,
     /// Output file: .npy (T×P×3 landmarks, the corpus's convention), .csv (coefficients).
     #[arg(short, long)]
     output: PathBuf,
@@ -225,6 +254,25 @@ fn run(cli: Cli) -> Result<()> {
         Command::Synth(args) => commands::synth(args, &bars)?,
         Command::Eval(args) => commands::eval(args, &bars)?,
         Command::Embed(cmd) => commands::embed(cmd, &bars)?,
+        Command::Align { audio, transcript, output } => {
+            let aligned = triseme::audio::align_file(&audio, &transcript)?;
+            triseme_formats::write_alignment_textgrid(
+                &output,
+                &aligned.alignment,
+                Some(&aligned.words),
+                triseme_formats::TextGridFormat::Long,
+            )?;
+            triseme::Progress::note(
+                &bars,
+                &format!(
+                    "{}: {} phones, {} words ({} aligner)",
+                    output.display(),
+                    aligned.alignment.len(),
+                    aligned.words.iter().filter(|w| !w.word.is_empty()).count(),
+                    triseme::audio::ALIGNER
+                ),
+            );
+        }
     }
     Ok(())
 }

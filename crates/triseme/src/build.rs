@@ -163,7 +163,7 @@ pub fn build(
     };
     let face_pca =
         Pca::fit(&PcaParams { components: k, every }, valid_frames().map(|f| gather(f, &face_region)))
-            .map_err(|source| Error::Pca { stage: "face PCA", source })?;
+            .map_err(|error| Error::Pca { stage: "face PCA", error })?;
     report.face_subsample = (every, face_pca.samples());
     report.face_components = face_pca.components();
     report.face_explained = face_pca.explained_variance_ratio().iter().sum();
@@ -178,7 +178,7 @@ pub fn build(
             face_pca.project_all(rows).map(Some)
         })
         .collect::<Result<_, _>>()
-        .map_err(|source| Error::Pca { stage: "face PCA", source })?;
+        .map_err(|error| Error::Pca { stage: "face PCA", error })?;
     lap(&mut report, "face PCA");
 
     // Lip PCA (the paper's nine points → 8-D), on every frame of the usable utterances.
@@ -195,11 +195,11 @@ pub fn build(
         &PcaParams { components: config.pca.lip_components, every: 1 },
         lip_frames().map(|f| gather(f, &lip_region)),
     )
-    .map_err(|source| Error::Pca { stage: "lip PCA", source })?;
+    .map_err(|error| Error::Pca { stage: "lip PCA", error })?;
     report.lip_explained = lip_pca.explained_variance_ratio().iter().sum();
     let lip_vectors = lip_pca
         .project_all(lip_frames().map(|f| gather(f, &lip_region)))
-        .map_err(|source| Error::Pca { stage: "lip PCA", source })?;
+        .map_err(|error| Error::Pca { stage: "lip PCA", error })?;
     lap(&mut report, "lip PCA");
 
     // Where each usable utterance's frames start in the concatenated sample list.
@@ -444,6 +444,11 @@ pub fn build(
         None
     };
 
+    // Phone durations for synthesis from text.
+    let timed: Vec<(triseme_core::Alignment, Option<Vec<triseme_core::WordSegment>>)> =
+        corpus.utterances.iter().map(|u| (u.phones.clone(), u.words.clone())).collect();
+    let durations = triseme_lexicon::DurationModel::fit(&timed)?;
+
     let model = Model {
         config_toml: config.to_toml(),
         corpus: corpus.root.display().to_string(),
@@ -470,6 +475,7 @@ pub fn build(
         phone_means,
         db,
         expressions,
+        durations,
     };
     Ok((model, report))
 }

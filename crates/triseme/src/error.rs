@@ -5,6 +5,9 @@ use crate::config::ConfigError;
 use crate::corpus::CorpusError;
 
 /// Anything that can go wrong building, loading or using a model.
+///
+/// Stage errors are shown with the stage's name as a prefix and are not chained as a
+/// `source()`: the message already contains them, and a report prints each cause once.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
@@ -22,31 +25,58 @@ pub enum Error {
     Format(#[from] triseme_formats::FormatError),
     /// Registration failed.
     #[error("registration: {0}")]
-    Registration(#[from] triseme_registration::RegistrationError),
+    Registration(triseme_registration::RegistrationError),
     /// A PCA failed.
-    #[error("{stage}: {source}")]
+    #[error("{stage}: {error}")]
     Pca {
         /// Which PCA (`face PCA`, `lip PCA`).
         stage: &'static str,
         /// The PCA error.
-        source: triseme_pca::PcaError,
+        error: triseme_pca::PcaError,
     },
     /// Thinning or LLE failed.
     #[error("LLE: {0}")]
-    Lle(#[from] triseme_lle::LleError),
+    Lle(triseme_lle::LleError),
     /// The viseme model could not be built.
     #[error("viseme model: {0}")]
-    VisemeModel(#[from] triseme_viseme_model::VisemeModelError),
+    VisemeModel(triseme_viseme_model::VisemeModelError),
     /// A substitution rule could not be built.
     #[error("substitution rule: {0}")]
-    Substitution(#[from] triseme_substitution::SubstitutionError),
+    Substitution(triseme_substitution::SubstitutionError),
     /// The triphone database or the selection failed.
     #[error("selection: {0}")]
-    Selection(#[from] triseme_selection::SelectionError),
+    Selection(triseme_selection::SelectionError),
+    /// Text could not be turned into timed phones.
+    #[error("text: {0}")]
+    Lexicon(triseme_lexicon::LexiconError),
+    /// Audio could not be read or aligned.
+    #[error("audio: {0}")]
+    Align(triseme_align::AlignError),
     /// Animation failed.
     #[error("animation: {0}")]
-    Animation(#[from] triseme_animation::AnimationError),
+    Animation(triseme_animation::AnimationError),
     /// The corpus is too small or too degenerate for a step of the build.
     #[error("{0}")]
     Insufficient(String),
 }
+
+macro_rules! from_stage {
+    ($($variant:ident($ty:ty)),* $(,)?) => {
+        $(impl From<$ty> for Error {
+            fn from(e: $ty) -> Error {
+                Error::$variant(e)
+            }
+        })*
+    };
+}
+
+from_stage!(
+    Registration(triseme_registration::RegistrationError),
+    Lle(triseme_lle::LleError),
+    VisemeModel(triseme_viseme_model::VisemeModelError),
+    Substitution(triseme_substitution::SubstitutionError),
+    Selection(triseme_selection::SelectionError),
+    Lexicon(triseme_lexicon::LexiconError),
+    Align(triseme_align::AlignError),
+    Animation(triseme_animation::AnimationError),
+);

@@ -5,6 +5,7 @@
 //! `triseme-core` alone and exchanges plain data with the others through this crate, so a
 //! stage can be swapped without touching the rest.
 
+pub mod audio;
 pub mod build;
 pub mod bundle;
 pub mod config;
@@ -15,6 +16,7 @@ pub mod export;
 pub mod model;
 pub mod progress;
 pub mod synth;
+pub mod text;
 
 pub use build::{BuildReport, build};
 pub use config::BuildConfig;

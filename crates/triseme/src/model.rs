@@ -111,6 +111,8 @@ pub struct Model {
     pub db: TriphoneDb,
     /// Expression vectors (paper §2) built from corpus segments marked in the configuration.
     pub expressions: Vec<triseme_animation::Expression>,
+    /// Phone durations learned from the corpus alignments, for synthesis from text.
+    pub durations: triseme_lexicon::DurationModel,
 }
 
 impl Model {
