@@ -15,6 +15,7 @@ use crate::{display_relative, workspace_root};
 /// Usage text.
 pub const USAGE: &str = "\
 cargo xtask reproduce-table2 [--table PATH] [--golden PATH] [--check] [--markdown]
+cargo xtask reproduce-table2 --corpus DIR [--config FILE]
 
 Builds the paper's Table 2 from a viseme table, prints it and writes the golden file
 (atomically).
@@ -24,7 +25,11 @@ Builds the paper's Table 2 from a viseme table, prints it and writes the golden 
   --check         write nothing; exit 1 with a diff when the golden file is not what would
                   be written
   --markdown      print the Markdown rendering (as embedded in docs/table2.md) instead of
-                  the plain text; the golden file is plain text either way";
+                  the plain text; the golden file is plain text either way
+  --corpus DIR    build a model from the corpus DIR (`triseme build`, release) and print Table 2
+                  for its learned table next to the paper's, with the per-group agreement and
+                  the MPEG-4 within/between-group quartet distances; writes no golden file
+  --config FILE   build configuration for --corpus";
 
 /// The viseme table used by default, relative to the workspace root.
 pub const DEFAULT_TABLE: &str = "fixtures/paper/table1.tsv";
@@ -46,6 +51,10 @@ pub struct Options {
     pub check: bool,
     /// Print Markdown instead of plain text.
     pub markdown: bool,
+    /// Build a table from this corpus instead.
+    pub corpus: Option<PathBuf>,
+    /// Build configuration for `corpus`.
+    pub config: Option<PathBuf>,
 }
 
 impl Options {
@@ -58,8 +67,10 @@ impl Options {
         let path = |v: Option<String>, default: &str| v.map_or_else(|| root.join(default), |p| cwd.join(p));
         let table = path(args.value("--table")?, DEFAULT_TABLE);
         let golden = path(args.value("--golden")?, DEFAULT_GOLDEN);
+        let corpus = args.value("--corpus")?.map(|p| cwd.join(p));
+        let config = args.value("--config")?.map(|p| cwd.join(p));
         args.finish()?;
-        Ok(Options { table, taxonomies: root.join(TAXONOMIES), golden, check, markdown })
+        Ok(Options { table, taxonomies: root.join(TAXONOMIES), golden, check, markdown, corpus, config })
     }
 }
 
@@ -115,6 +126,9 @@ pub fn check_golden(golden: &Path, expected: &str, name: &str) -> Result<GoldenS
 pub fn run(args: Args) -> Result<ExitCode> {
     let root = workspace_root();
     let opts = Options::parse(args, &root)?;
+    if let Some(corpus) = &opts.corpus {
+        return from_corpus(&root, corpus, opts.config.as_deref(), &opts.taxonomies);
+    }
     let t2 = build(&opts.table, &opts.taxonomies)?;
     let text = golden_text(&opts.table, &opts.taxonomies, &root)?;
     let name = display_relative(&root, &opts.golden);
@@ -143,4 +157,79 @@ pub fn run(args: Args) -> Result<ExitCode> {
         eprintln!("wrote {name}");
         Ok(ExitCode::SUCCESS)
     }
+}
+
+/// Runs the release `triseme` binary with `args`, returning its stdout.
+fn triseme(root: &Path, args: &[&std::ffi::OsStr]) -> Result<String> {
+    let out = std::process::Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()))
+        .current_dir(root)
+        .args(["run", "--quiet", "--release", "--package", "triseme-cli", "--"])
+        .args(args)
+        .stderr(std::process::Stdio::inherit())
+        .output()
+        .context("cannot run cargo")?;
+    if !out.status.success() {
+        anyhow::bail!(
+            "`triseme {}` failed",
+            args.iter().map(|a| a.to_string_lossy()).collect::<Vec<_>>().join(" ")
+        );
+    }
+    Ok(String::from_utf8_lossy(&out.stdout).into_owned())
+}
+
+/// `--corpus`: Table 2 of a data-derived table next to the paper's, with the agreement.
+fn from_corpus(root: &Path, corpus: &Path, config: Option<&Path>, taxonomies: &Path) -> Result<ExitCode> {
+    let model = root.join("target/xtask/table2-corpus.tsm");
+    std::fs::create_dir_all(model.parent().expect("has a parent"))?;
+    let mut build: Vec<&std::ffi::OsStr> =
+        vec!["build".as_ref(), corpus.as_os_str(), "-o".as_ref(), model.as_os_str()];
+    if let Some(c) = config {
+        build.extend(["--config".as_ref(), c.as_os_str()]);
+    }
+    triseme(root, &build)?;
+    let tsv = triseme(root, &["table1".as_ref(), model.as_os_str(), "--tsv".as_ref(), "--learned".as_ref()])?;
+    let learned = triseme_taxonomy::parse_table1(&tsv, "<learned table>")?;
+    let paper = triseme_taxonomy::paper_table1();
+    let taxonomies = load_taxonomies(taxonomies)?;
+    println!("Table 2 from the table learned on {}:\n", corpus.display());
+    print!("{}", Table2::build(&learned, &taxonomies).render_text());
+    println!("\nThe paper's Table 2:\n");
+    print!("{}", Table2::build(&paper, &taxonomies).render_text());
+    let cmp = triseme_taxonomy::compare_with(&learned, &paper, &taxonomies);
+    println!("\nPer-group agreement (learned vs paper):");
+    println!(
+        "{:<34} {:<22} {:<22} {:<8} {:<8}",
+        "group", "inclusion (learned)", "inclusion (paper)", "close", "(paper)"
+    );
+    let show_inc =
+        |i: &Option<triseme_taxonomy::Inclusion>| i.as_ref().map_or("-".to_owned(), |i| i.to_string());
+    let show_close = |c: Option<bool>| c.map_or("n/a", |c| if c { "yes" } else { "no" });
+    let mut agree = 0;
+    for g in &cmp.groups {
+        let members: Vec<String> = g.members.iter().map(|p| p.to_string()).collect();
+        let same = g.learned_inclusion == g.reference_inclusion && g.learned_close == g.reference_close;
+        agree += usize::from(same);
+        println!(
+            "{:<34} {:<22} {:<22} {:<8} {:<8}{}",
+            format!("/{}/", members.join(",")),
+            show_inc(&g.learned_inclusion),
+            show_inc(&g.reference_inclusion),
+            show_close(g.learned_close),
+            show_close(g.reference_close),
+            if same { "" } else { "  differs" }
+        );
+    }
+    println!("{agree} of {} groups agree in inclusion and closeness", cmp.groups.len());
+    let exact = cmp.phonemes.iter().filter(|p| p.distance == 0).count();
+    println!("{exact} of {} common phonemes have the paper's quartet exactly", cmp.phonemes.len());
+    if let Some(mpeg4) = taxonomies.iter().find(|t| t.id.to_ascii_lowercase().contains("mpeg")) {
+        for (name, table) in [("learned", &learned), ("paper", &paper)] {
+            let s = triseme_taxonomy::group_separation(table, &mpeg4.groups);
+            println!(
+                "MPEG-4 groups, {name} table: mean quartet distance within groups {:.3} ({} pairs), between groups {:.3} ({} pairs)",
+                s.within, s.within_pairs, s.between, s.between_pairs
+            );
+        }
+    }
+    Ok(ExitCode::SUCCESS)
 }

@@ -48,6 +48,12 @@ enum Command {
     Table1 {
         /// The model bundle.
         model: PathBuf,
+        /// Print `phoneme<TAB>quartet` rows (the format of fixtures/paper/table1.tsv) instead.
+        #[arg(long)]
+        tsv: bool,
+        /// Only the phonemes learned from the corpus (no fallbacks).
+        #[arg(long)]
+        learned: bool,
     },
     /// Synthesise mouth motion for a new utterance.
     Synth(SynthArgs),
@@ -245,10 +251,27 @@ fn run(cli: Cli) -> Result<()> {
                 eprintln!("  time: {}", secs.join(", "));
             }
         }
-        Command::Table1 { model } => {
+        Command::Table1 { model, tsv, learned } => {
             let m = Model::load(&model)?;
-            let mut out = m.table1();
-            out.push_str("(† no samples in the corpus: the paper's Table 1 quartet; ‡ PIT)\n");
+            let table = if learned { &m.learned } else { &m.table };
+            let out = if tsv {
+                let mut out = String::from("phoneme\tquartet\n");
+                for (p, q) in table.iter() {
+                    out.push_str(&format!("{p}\t{q}\n"));
+                }
+                out
+            } else if learned {
+                let mut out = String::new();
+                for (q, phonemes) in table.by_quartet() {
+                    let names: Vec<String> = phonemes.iter().map(|p| p.to_string()).collect();
+                    out.push_str(&format!("{q}  {}\n", names.join(", ")));
+                }
+                out
+            } else {
+                let mut out = m.table1();
+                out.push_str("(† no samples in the corpus: the paper's Table 1 quartet; ‡ PIT)\n");
+                out
+            };
             print_stdout(&out)?;
         }
         Command::Synth(args) => commands::synth(args, &bars)?,

@@ -143,3 +143,43 @@ pub fn compare_with(learned: &VisemeTable, reference: &VisemeTable, taxonomies: 
         .collect();
     Comparison { phonemes, only_learned, only_reference, groups }
 }
+
+/// How well a table's quartets separate a taxonomy's groups: the mean quartet distance
+/// between members of the same group and between members of different groups (over the
+/// phonemes the table has). A table that "sees visemes" has `within < between`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Separation {
+    /// Mean L1 quartet distance over pairs in the same group.
+    pub within: f64,
+    /// Number of within-group pairs.
+    pub within_pairs: usize,
+    /// Mean L1 quartet distance over pairs in different groups.
+    pub between: f64,
+    /// Number of between-group pairs.
+    pub between_pairs: usize,
+}
+
+/// The [`Separation`] of `groups` under `table` (NaN means where a kind of pair is absent).
+pub fn group_separation(table: &VisemeTable, groups: &[crate::VisemeGroup]) -> Separation {
+    let present: Vec<Vec<triseme_core::Quartet>> =
+        groups.iter().map(|g| g.members.iter().filter_map(|&p| table.get(p)).collect()).collect();
+    let (mut within, mut wn, mut between, mut bn) = (0.0, 0usize, 0.0, 0usize);
+    for (i, g) in present.iter().enumerate() {
+        for a in 0..g.len() {
+            for b in a + 1..g.len() {
+                within += f64::from(g[a].distance(g[b]));
+                wn += 1;
+            }
+        }
+        for h in &present[i + 1..] {
+            for x in g {
+                for y in h {
+                    between += f64::from(x.distance(*y));
+                    bn += 1;
+                }
+            }
+        }
+    }
+    let mean = |s: f64, n: usize| if n == 0 { f64::NAN } else { s / n as f64 };
+    Separation { within: mean(within, wn), within_pairs: wn, between: mean(between, bn), between_pairs: bn }
+}

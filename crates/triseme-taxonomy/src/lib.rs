@@ -28,7 +28,10 @@ mod render;
 mod table2;
 mod taxonomy;
 
-pub use compare::{Comparison, DigitAgreement, GroupAgreement, PhonemeAgreement, compare, compare_with};
+pub use compare::{
+    Comparison, DigitAgreement, GroupAgreement, PhonemeAgreement, Separation, compare, compare_with,
+    group_separation,
+};
 pub use error::TaxonomyError;
 pub use parse::{
     load_table1, load_taxonomies, paper_table1, paper_taxonomies, parse_table1, parse_taxonomies,

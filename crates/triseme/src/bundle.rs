@@ -96,7 +96,9 @@ pub enum BundleError {
         path: String,
     },
     /// The payload does not decode.
-    #[error("{path}: model payload does not decode: {reason}")]
+    #[error(
+        "{path}: model payload does not decode ({reason}); a model written by another version of triseme must be rebuilt with `triseme build`"
+    )]
     Decode {
         /// The bundle's path.
         path: String,

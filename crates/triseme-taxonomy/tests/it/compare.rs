@@ -51,3 +51,19 @@ fn changed_quartets_and_missing_phonemes_are_reported() {
     assert!(!by_members(&["CH", "JH", "SH"]).same_inclusion());
     assert_eq!(c.groups_agreeing(), 12);
 }
+
+#[test]
+fn group_separation_of_the_papers_table() {
+    use triseme_taxonomy::{group_separation, paper_table1, paper_taxonomies};
+    let mpeg4 = paper_taxonomies().into_iter().find(|t| t.id.contains("mpeg")).unwrap();
+    let s = group_separation(&paper_table1(), &mpeg4.groups);
+    // P,B,M: 0+1+1; F,V: 3; TH,DH: 0; T,D: 3; S,Z: 3; K,G: 4; N,L: 0; CH,JH,SH: 4+4+2 → 25 over 12 pairs.
+    assert_eq!(s.within_pairs, 12);
+    assert!((s.within - 25.0 / 12.0).abs() < 1e-12, "{s:?}");
+    assert!(s.between > s.within, "the paper's own table separates MPEG-4's groups: {s:?}");
+    // A table where every phoneme has one quartet separates nothing.
+    let flat: triseme_core::VisemeTable =
+        paper_table1().iter().map(|(p, _)| (p, triseme_core::Quartet::PIT)).collect();
+    let f = group_separation(&flat, &mpeg4.groups);
+    assert_eq!((f.within, f.between), (0.0, 0.0));
+}
