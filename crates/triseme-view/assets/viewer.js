@@ -1,0 +1,376 @@
+// The triseme viewer page's player (inlined by `triseme_view::page_html` after the three.js
+// bundle, which defines the global `THREE`). It reads the `.glb` (and the WAV, if any) from the
+// page's own base64 data blocks, so it fetches nothing.
+//
+// Clock: with audio, `audio.currentTime` drives the animation; without it, `performance.now()`.
+// Query parameter `?t=SECONDS` seeks there and holds (paused), for deterministic screenshots.
+// For tests and scripts: `window.trisemeReady` (true once the first frame at the requested time
+// is drawn), `window.trisemeTime` (the time of the last drawn frame, seconds), `window.trisemeError`
+// (a message when the page cannot play), `window.triseme` ({ play, pause, seek, duration, ... }),
+// and the same facts on `<body>` as `data-ready`, `data-time`, `data-duration`, `data-playing`,
+// `data-error`.
+(() => {
+  'use strict';
+
+  const BACKGROUND = 0xdcdcdc; // neutral grey; the tests count pixels that differ from it
+  const SKIN = 0xc98f76;
+  const FOV = 28; // degrees, vertical
+  const YAW = 18; // degrees: the camera sits slightly to the face's left (the viewer's right)
+  const PITCH = 6; // degrees above the face's centre
+  const MARGIN = 1.05; // the framed box fills 1/MARGIN of the view's height or width
+
+  const body = document.body;
+  const $ = (id) => document.getElementById(id);
+  const playButton = $('play');
+  const seekSlider = $('seek');
+  const clockLabel = $('clock');
+  const loopBox = $('loop');
+  const message = $('message');
+
+  window.trisemeReady = false;
+  window.trisemeTime = 0;
+  window.trisemeError = null;
+  body.dataset.ready = '0';
+
+  function fail(text) {
+    window.trisemeError = text;
+    body.dataset.error = text;
+    message.textContent = text;
+    message.hidden = false;
+    playButton.disabled = true;
+    seekSlider.disabled = true;
+    console.error('triseme viewer: ' + text);
+  }
+
+  function decodeBlock(id) {
+    const el = $(id);
+    if (!el) return null;
+    const text = el.textContent.replace(/\s+/g, '');
+    const binary = atob(text);
+    const bytes = new Uint8Array(binary.length);
+    for (let i = 0; i < binary.length; i++) bytes[i] = binary.charCodeAt(i);
+    return bytes;
+  }
+
+  function parseHold(value) {
+    if (value === null) return null;
+    const t = Number(value);
+    if (value.trim() === '' || !Number.isFinite(t) || t < 0) {
+      fail('the query parameter t=' + value + ' is not a time in seconds (a number at least 0)');
+      return null;
+    }
+    return t;
+  }
+
+  const params = new URLSearchParams(window.location.search);
+  const hold = parseHold(params.get('t'));
+  if (window.trisemeError) return;
+
+  // ---- three.js scene -------------------------------------------------------------------------
+  let renderer;
+  try {
+    renderer = new THREE.WebGLRenderer({ canvas: $('view'), antialias: true });
+  } catch (e) {
+    fail('this browser cannot draw WebGL: ' + e.message);
+    return;
+  }
+  renderer.outputColorSpace = THREE.SRGBColorSpace;
+  renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
+  const scene = new THREE.Scene();
+  scene.background = new THREE.Color(BACKGROUND);
+  const camera = new THREE.PerspectiveCamera(FOV, 1, 0.001, 1000);
+  scene.add(new THREE.HemisphereLight(0xffffff, 0x6b6b6b, 1.8));
+  const keyLight = new THREE.DirectionalLight(0xffffff, 2.4);
+  const fillLight = new THREE.DirectionalLight(0xffffff, 0.6);
+  scene.add(keyLight, fillLight);
+
+  const center = new THREE.Vector3();
+  const size = new THREE.Vector3(1, 1, 1);
+  let mixer = null;
+  let action = null;
+  let animationLength = 0; // seconds: frames / fps
+  let audio = null;
+  let duration = 0; // the clock's period: the audio's length with audio, else the animation's
+
+  function resize() {
+    const canvas = renderer.domElement;
+    const width = canvas.clientWidth || 1;
+    const height = canvas.clientHeight || 1;
+    renderer.setSize(width, height, false);
+    camera.aspect = width / height;
+    frame();
+  }
+
+  // Frames the face: seen from a frontal direction turned YAW degrees sideways and PITCH
+  // degrees up, its bounding box (as that direction sees it) fills 1/MARGIN of the view; the key
+  // light comes from above left of the camera, a weak fill from the right.
+  function frame() {
+    const vfov = (FOV * Math.PI) / 180;
+    const hfov = 2 * Math.atan(Math.tan(vfov / 2) * camera.aspect);
+    const yaw = (YAW * Math.PI) / 180;
+    const pitch = (PITCH * Math.PI) / 180;
+    const dir = new THREE.Vector3(
+      Math.sin(yaw) * Math.cos(pitch),
+      Math.sin(pitch),
+      Math.cos(yaw) * Math.cos(pitch),
+    );
+    // Half extents across and up the view, and half the depth along it.
+    const across = 0.5 * (size.x * Math.cos(yaw) + size.z * Math.sin(yaw));
+    const up = 0.5 * (size.y * Math.cos(pitch) + size.z * Math.sin(pitch));
+    const depth = 0.5 * (size.z * Math.cos(yaw) + size.x * Math.sin(yaw));
+    const distance =
+      MARGIN * Math.max(up / Math.tan(vfov / 2), across / Math.tan(hfov / 2)) + depth;
+    camera.position.copy(center).addScaledVector(dir, distance);
+    camera.near = distance / 100;
+    camera.far = distance * 100;
+    camera.lookAt(center);
+    camera.updateProjectionMatrix();
+    keyLight.position.copy(center).add(new THREE.Vector3(-0.6, 1.0, 1.2).multiplyScalar(distance));
+    keyLight.target.position.copy(center);
+    keyLight.target.updateMatrixWorld();
+    fillLight.position.copy(center).add(new THREE.Vector3(1.0, -0.2, 0.8).multiplyScalar(distance));
+    fillLight.target.position.copy(center);
+    fillLight.target.updateMatrixWorld();
+  }
+
+  // ---- clock -----------------------------------------------------------------------------------
+  let playing = false;
+  let baseTime = 0; // without audio: the time at `startedAt`, or the held time when paused
+  let startedAt = 0;
+  let dragging = false;
+
+  function now() {
+    if (audio) return audio.currentTime;
+    if (!playing) return baseTime;
+    let t = baseTime + (performance.now() - startedAt) / 1000;
+    if (t >= duration) {
+      if (loopBox.checked && duration > 0) {
+        t %= duration;
+      } else {
+        t = duration;
+        playing = false;
+        baseTime = t;
+        showPlaying();
+      }
+    }
+    return t;
+  }
+
+  function showPlaying() {
+    body.dataset.playing = playing ? '1' : '0';
+    playButton.textContent = playing ? 'Pause' : 'Play';
+    playButton.setAttribute('aria-pressed', playing ? 'true' : 'false');
+  }
+
+  function play() {
+    if (audio) {
+      if (audio.ended || audio.currentTime >= duration) audio.currentTime = 0;
+      const started = audio.play();
+      playing = true;
+      if (started && started.catch) {
+        started.catch(() => {
+          // Autoplay without a click is refused by most browsers: wait for the button.
+          playing = false;
+          showPlaying();
+        });
+      }
+    } else {
+      if (baseTime >= duration) baseTime = 0;
+      startedAt = performance.now();
+      playing = duration > 0;
+    }
+    showPlaying();
+  }
+
+  function pause() {
+    if (audio) {
+      audio.pause();
+    } else {
+      baseTime = now();
+    }
+    playing = false;
+    showPlaying();
+  }
+
+  function seek(t) {
+    const clamped = Math.min(Math.max(Number(t) || 0, 0), duration);
+    if (audio) {
+      audio.currentTime = clamped;
+    } else {
+      baseTime = clamped;
+      startedAt = performance.now();
+    }
+  }
+
+  function pose(t) {
+    if (action) {
+      action.time = t;
+      mixer.update(0);
+    }
+  }
+
+  function formatTime(t) {
+    return t.toFixed(2);
+  }
+
+  let readyPending = true;
+  function draw() {
+    const t = now();
+    pose(t);
+    renderer.render(scene, camera);
+    window.trisemeTime = t;
+    body.dataset.time = t.toFixed(3);
+    if (!dragging) seekSlider.value = String(t);
+    clockLabel.textContent = formatTime(t) + ' / ' + formatTime(duration) + ' s';
+    if (readyPending) {
+      readyPending = false;
+      window.trisemeReady = true;
+      body.dataset.ready = '1';
+    }
+    window.requestAnimationFrame(draw);
+  }
+
+  // ---- controls --------------------------------------------------------------------------------
+  playButton.addEventListener('click', () => (playing ? pause() : play()));
+  loopBox.addEventListener('change', () => {
+    if (audio) audio.loop = loopBox.checked;
+  });
+  seekSlider.addEventListener('input', () => {
+    dragging = true;
+    seek(Number(seekSlider.value));
+  });
+  seekSlider.addEventListener('change', () => {
+    dragging = false;
+  });
+  window.addEventListener('keydown', (e) => {
+    if (e.code === 'Space' && e.target === body) {
+      e.preventDefault();
+      if (playing) pause();
+      else play();
+    }
+  });
+  window.addEventListener('resize', resize);
+
+  // ---- start -----------------------------------------------------------------------------------
+  function start() {
+    duration = audio ? audio.duration : animationLength;
+    if (!Number.isFinite(duration) || duration < 0) duration = animationLength;
+    body.dataset.duration = duration.toFixed(3);
+    seekSlider.max = String(duration);
+    seekSlider.step = 'any';
+    window.triseme = {
+      play,
+      pause,
+      seek,
+      get time() {
+        return window.trisemeTime;
+      },
+      get playing() {
+        return playing;
+      },
+      duration,
+      animationLength,
+      hasAudio: audio !== null,
+      threeRevision: THREE.REVISION,
+    };
+    resize();
+    if (hold !== null) {
+      seek(hold);
+      showPlaying();
+    } else {
+      play();
+    }
+    window.requestAnimationFrame(draw);
+  }
+
+  // The clip's length: the last keyframe (frame n is keyed at its centre, (n + 0.5) / fps) plus
+  // half a frame, i.e. frames / fps; a single keyframe counts as one frame of 1/25 s.
+  function clipLength(clip) {
+    let last = 0;
+    let spacing = 0;
+    for (const track of clip.tracks) {
+      const times = track.times;
+      if (times.length === 0) continue;
+      last = Math.max(last, times[times.length - 1]);
+      if (times.length > 1) spacing = Math.max(spacing, times[1] - times[0]);
+    }
+    return last + (spacing > 0 ? spacing / 2 : 0.02);
+  }
+
+  function onLoad(gltf) {
+    const root = gltf.scene;
+    root.traverse((node) => {
+      if (node.isMesh) {
+        // Flat shading takes each facet's normal from the morphed positions (the file has no
+        // normal targets), so an opening mouth is lit as it moves.
+        node.material = new THREE.MeshStandardMaterial({
+          color: SKIN,
+          roughness: 0.7,
+          metalness: 0,
+          flatShading: true,
+          side: THREE.DoubleSide,
+        });
+        // Back faces (the inside of the lips, seen through an open mouth) are drawn dark red.
+        node.material.onBeforeCompile = (shader) => {
+          shader.fragmentShader = shader.fragmentShader.replace(
+            '#include <color_fragment>',
+            '#include <color_fragment>\n\tif (!gl_FrontFacing) diffuseColor.rgb *= vec3(0.45, 0.16, 0.16);',
+          );
+        };
+        node.frustumCulled = false;
+      }
+    });
+    scene.add(root);
+    const box = new THREE.Box3().setFromObject(root);
+    if (box.isEmpty()) {
+      fail('the animation file has an empty mesh');
+      return;
+    }
+    box.getCenter(center);
+    box.getSize(size);
+    size.max(new THREE.Vector3(1e-6, 1e-6, 1e-6));
+    const clip = gltf.animations[0];
+    if (clip) {
+      mixer = new THREE.AnimationMixer(root);
+      action = mixer.clipAction(clip);
+      action.play();
+      animationLength = clipLength(clip);
+    }
+    const wav = decodeBlock('triseme-wav');
+    if (wav === null) {
+      start();
+      return;
+    }
+    audio = new Audio();
+    audio.preload = 'auto';
+    audio.loop = loopBox.checked;
+    audio.addEventListener('ended', () => {
+      playing = false;
+      showPlaying();
+    });
+    audio.addEventListener('pause', () => {
+      playing = false;
+      showPlaying();
+    });
+    audio.addEventListener('play', () => {
+      playing = true;
+      showPlaying();
+    });
+    audio.addEventListener('loadedmetadata', start, { once: true });
+    audio.addEventListener('error', () => fail('this browser cannot play the embedded WAV audio'), {
+      once: true,
+    });
+    audio.src = URL.createObjectURL(new Blob([wav], { type: 'audio/wav' }));
+  }
+
+  let glb;
+  try {
+    glb = decodeBlock('triseme-glb');
+  } catch (e) {
+    fail('the embedded animation is not base64: ' + e.message);
+    return;
+  }
+  new THREE.GLTFLoader().parse(glb.buffer, '', onLoad, (e) =>
+    fail('cannot read the embedded .glb: ' + (e && e.message ? e.message : String(e))),
+  );
+})();

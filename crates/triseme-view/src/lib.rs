@@ -1,0 +1,218 @@
+//! `triseme-view` owns the viewer page: one self-contained HTML file that plays a triseme
+//! `.glb` animation (a mesh whose morph-target weights are keyed per frame) in sync with an
+//! optional WAV, in any browser with WebGL, with no network.
+//!
+//! Design choice: **everything is inlined, nothing is fetched.** The page carries a vendored,
+//! pinned three.js bundle (the WebGL renderer and `GLTFLoader`, [`THREE_VERSION`]; see
+//! `assets/refresh-three.sh`), the player script (`assets/viewer.js`), and the `.glb` and WAV
+//! bytes as base64 data blocks; a `Content-Security-Policy` of `default-src 'none'` makes the
+//! browser refuse any request the page might try. The page is a pure function of its inputs:
+//! the same bytes and title give the same HTML, byte for byte. Inputs are checked here
+//! ([`inspect_glb`], [`inspect_wav`]) so that a file the page could not play is an error at
+//! write time, not a blank page.
+//!
+//! The page's controls, clock and test hooks (`?t=SECONDS`, `window.trisemeReady`,
+//! `window.trisemeTime`) are described in `docs/viewer.md`.
+
+mod base64;
+mod error;
+mod glb;
+mod wav;
+
+use std::path::Path;
+
+pub use base64::encode as base64_encode;
+pub use error::ViewError;
+pub use glb::{GlbInfo, inspect_glb};
+pub use wav::{WavInfo, inspect_wav};
+
+/// The vendored three.js bundle (`assets/three.bundle.min.js`), inlined into every page.
+pub const THREE_BUNDLE: &str = include_str!("../assets/three.bundle.min.js");
+
+/// three.js's MIT licence, as shipped in the npm package the bundle was made from.
+pub const THREE_LICENSE: &str = include_str!("../assets/LICENSE-three.txt");
+
+/// The npm version of three.js in [`THREE_BUNDLE`] (a test checks it against
+/// `assets/three.version`, which `refresh-three.sh` writes).
+pub const THREE_VERSION: &str = "0.187.0";
+
+/// The npm version of esbuild that made [`THREE_BUNDLE`] (checked like [`THREE_VERSION`]).
+pub const ESBUILD_VERSION: &str = "0.28.2";
+
+const VIEWER_JS: &str = include_str!("../assets/viewer.js");
+const VIEWER_CSS: &str = include_str!("../assets/viewer.css");
+
+/// The title a page gets when the caller gives an empty one.
+pub const DEFAULT_TITLE: &str = "triseme animation";
+
+/// The page's `Content-Security-Policy`: inline script and style only, media from the page's
+/// own `blob:` URL, and no network requests of any kind.
+pub const CONTENT_SECURITY_POLICY: &str = "default-src 'none'; script-src 'unsafe-inline'; \
+     style-src 'unsafe-inline'; media-src blob:; img-src blob: data:";
+
+/// What a written page holds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PageInfo {
+    /// The size of the HTML file in bytes.
+    pub bytes: usize,
+    /// The animation.
+    pub glb: GlbInfo,
+    /// The audio, when given.
+    pub audio: Option<WavInfo>,
+}
+
+/// The HTML of the viewer page for the `.glb` bytes `glb`, with the WAV bytes `audio_wav`
+/// (optional) as its clock, titled `title` (HTML-escaped; empty gives [`DEFAULT_TITLE`]).
+///
+/// Both inputs are checked first ([`inspect_glb`], [`inspect_wav`]). The result depends only
+/// on the arguments.
+pub fn page_html(glb: &[u8], audio_wav: Option<&[u8]>, title: &str) -> Result<String, ViewError> {
+    Ok(build_page(glb, audio_wav, title)?.0)
+}
+
+/// Writes the viewer page (see [`page_html`]) to `path`, atomically: a failed write leaves
+/// any existing file as it was.
+pub fn write_page(
+    path: &Path,
+    glb: &[u8],
+    audio_wav: Option<&[u8]>,
+    title: &str,
+) -> Result<PageInfo, ViewError> {
+    let (html, info) = build_page(glb, audio_wav, title)?;
+    triseme_formats::atomic::write_with(path, |w| w.write_all(html.as_bytes()))
+        .map_err(|source| ViewError::Io { path: path.to_path_buf(), source })?;
+    Ok(info)
+}
+
+/// Reads the `.glb` at `glb_path` (and the WAV at `audio_path`) and writes their viewer page to
+/// `out`; errors name the file they come from.
+pub fn write_page_from_files(
+    out: &Path,
+    glb_path: &Path,
+    audio_path: Option<&Path>,
+    title: &str,
+) -> Result<PageInfo, ViewError> {
+    let read = |p: &Path| std::fs::read(p).map_err(|source| ViewError::Io { path: p.to_path_buf(), source });
+    let glb = read(glb_path)?;
+    inspect_glb(&glb).map_err(|e| e.in_file(glb_path))?;
+    let audio = audio_path.map(|p| read(p).map(|bytes| (p, bytes))).transpose()?;
+    if let Some((p, bytes)) = &audio {
+        inspect_wav(bytes).map_err(|e| e.in_file(p))?;
+    }
+    write_page(out, &glb, audio.as_ref().map(|(_, b)| b.as_slice()), title)
+}
+
+fn build_page(glb: &[u8], audio_wav: Option<&[u8]>, title: &str) -> Result<(String, PageInfo), ViewError> {
+    let glb_info = inspect_glb(glb)?;
+    let audio_info = audio_wav.map(inspect_wav).transpose()?;
+    let title = if title.trim().is_empty() { DEFAULT_TITLE } else { title };
+    let title = escape_html(title);
+
+    let glb64 = base64::encode(glb);
+    let wav64 = audio_wav.map(base64::encode);
+    let mut html = String::with_capacity(
+        THREE_BUNDLE.len() + VIEWER_JS.len() + glb64.len() + wav64.as_ref().map_or(0, String::len) + 4096,
+    );
+    let generator = format!("triseme-view {} (three.js {THREE_VERSION})", env!("CARGO_PKG_VERSION"));
+    html.push_str("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n");
+    push_line(
+        &mut html,
+        &format!("<meta http-equiv=\"Content-Security-Policy\" content=\"{CONTENT_SECURITY_POLICY}\">"),
+    );
+    html.push_str("<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n");
+    push_line(&mut html, &format!("<meta name=\"generator\" content=\"{}\">", escape_html(&generator)));
+    push_line(&mut html, &format!("<title>{title}</title>"));
+    push_line(&mut html, &format!("<style>\n{VIEWER_CSS}</style>"));
+    html.push_str("</head>\n<body>\n");
+    html.push_str("<div id=\"stage\"><canvas id=\"view\"></canvas><div id=\"message\" role=\"alert\" hidden></div></div>\n");
+    html.push_str("<div id=\"bar\">\n");
+    html.push_str("<button id=\"play\" type=\"button\" aria-pressed=\"false\">Play</button>\n");
+    html.push_str(
+        "<input id=\"seek\" type=\"range\" min=\"0\" max=\"0\" step=\"any\" value=\"0\" aria-label=\"time\">\n",
+    );
+    html.push_str("<span id=\"clock\">0.00 / 0.00 s</span>\n");
+    html.push_str("<label><input id=\"loop\" type=\"checkbox\" checked> loop</label>\n");
+    push_line(&mut html, &format!("<span id=\"title\" title=\"{title}\">{title}</span>"));
+    html.push_str("</div>\n");
+    push_data_block(&mut html, "triseme-glb", "model/gltf-binary", &glb64);
+    if let Some(wav64) = &wav64 {
+        push_data_block(&mut html, "triseme-wav", "audio/wav", wav64);
+    }
+    push_line(&mut html, &format!("<script>\n{THREE_BUNDLE}\n</script>"));
+    push_line(&mut html, &format!("<script>\n{VIEWER_JS}</script>"));
+    html.push_str("</body>\n</html>\n");
+
+    let info = PageInfo { bytes: html.len(), glb: glb_info, audio: audio_info };
+    Ok((html, info))
+}
+
+fn push_line(html: &mut String, line: &str) {
+    html.push_str(line);
+    html.push('\n');
+}
+
+/// A `<script>` data block (a type that is not JavaScript, so the browser does not run it): the
+/// base64 alphabet holds no `<`, so the text cannot end the element early.
+fn push_data_block(html: &mut String, id: &str, mime: &str, base64: &str) {
+    html.push_str("<script type=\"application/octet-stream\" id=\"");
+    html.push_str(id);
+    html.push_str("\" data-type=\"");
+    html.push_str(mime);
+    html.push_str("\" data-encoding=\"base64\">");
+    html.push_str(base64);
+    html.push_str("</script>\n");
+}
+
+/// `text` with `& < > " '` replaced by character references, safe in element text and in
+/// quoted attribute values.
+pub fn escape_html(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&#39;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn versions_match_the_version_file() {
+        let file = include_str!("../assets/three.version");
+        assert_eq!(file, format!("three {THREE_VERSION}\nesbuild {ESBUILD_VERSION}\n"));
+    }
+
+    #[test]
+    fn escape_html_replaces_the_five_specials() {
+        assert_eq!(escape_html(r#"a<b>&"c"'d'"#), "a&lt;b&gt;&amp;&quot;c&quot;&#39;d&#39;");
+        assert_eq!(escape_html("été"), "été");
+    }
+
+    #[test]
+    fn inlined_scripts_cannot_end_their_element_early() {
+        for (name, text) in
+            [("three bundle", THREE_BUNDLE), ("viewer.js", VIEWER_JS), ("viewer.css", VIEWER_CSS)]
+        {
+            let lower = text.to_ascii_lowercase();
+            assert!(!lower.contains("</script"), "{name} contains </script");
+            assert!(!lower.contains("</style"), "{name} contains </style");
+            assert!(!lower.contains("<!--"), "{name} contains <!--");
+        }
+    }
+
+    #[test]
+    fn bundle_header_names_the_versions() {
+        let header: String = THREE_BUNDLE.lines().take(2).collect::<Vec<_>>().join("\n");
+        assert!(header.contains(&format!("npm three@{THREE_VERSION}")), "{header}");
+        assert!(header.contains(&format!("esbuild {ESBUILD_VERSION}")), "{header}");
+        assert!(THREE_LICENSE.starts_with("The MIT License"), "{}", &THREE_LICENSE[..40]);
+    }
+}

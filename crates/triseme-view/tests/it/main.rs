@@ -1,0 +1,7 @@
+//! Integration tests of `triseme-view`: the page's HTML (`page`), the input checks (`inspect`),
+//! and the page in headless Chromium (`headless`, skipped without Chromium).
+
+mod headless;
+mod inspect;
+mod mouth;
+mod page;
