@@ -201,3 +201,94 @@ pub(crate) fn embed(cmd: EmbedCommand, bars: &Bars) -> Result<()> {
     ));
     Ok(())
 }
+
+/// `triseme demo`.
+pub(crate) fn demo(out: &Path, corpus_dir: &Path, text: &str, bars: &Bars) -> Result<()> {
+    let start = std::time::Instant::now();
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let config = triseme::BuildConfig::default();
+    bars.stage("loading corpus", None);
+    let corpus = triseme::corpus::load(corpus_dir, &config.corpus, &|| {}).with_context(|| {
+        format!("loading the corpus {} (run the demo from the repository root)", corpus_dir.display())
+    })?;
+    // Hold out the last two utterances to show a resynthesis next to its recording.
+    let held: Vec<String> = corpus.utterances.iter().rev().take(2).map(|u| u.name.clone()).collect();
+    let (train, held_out) = corpus.split(&held)?;
+    let (model, report) = triseme::build(&train, &config, bars)?;
+    bars.finish();
+    let mut written: Vec<(String, std::path::PathBuf)> = Vec::new();
+    let model_path = out.join("model.tsm");
+    model.save(&model_path)?;
+    written.push((format!("model built from {} utterances", report.utterances), model_path));
+
+    // A new sentence, typed as text.
+    let timed = triseme::text::timing(&model, text, 1.0, true)?;
+    let synth = Synthesizer::new(&model, triseme::RuleKind::Quartet)?;
+    let result = synth.synthesize(&timed.alignment, &SynthOptions::default())?;
+    for ext in ["glb", "npy"] {
+        let p = out.join(format!("sentence.{ext}"));
+        write_animation(&model, &result.animation, &p)?;
+        written.push((format!("\"{text}\" as .{ext}"), p));
+    }
+    let timing = out.join("sentence.TextGrid");
+    triseme_formats::write_alignment_textgrid(
+        &timing,
+        &timed.alignment,
+        Some(&timed.words),
+        triseme_formats::TextGridFormat::Long,
+    )?;
+    written.push(("its timing (words, phones)".into(), timing));
+    if let Some(triangles) = &model.triangles {
+        bars.stage("rendering previews", None);
+        let gif = out.join("sentence.gif");
+        triseme::preview::write(
+            triangles,
+            &result.animation.frames,
+            None,
+            triseme::preview::ALIGNED,
+            result.animation.fps,
+            &gif,
+        )?;
+        written.push(("rendered preview of the sentence".into(), gif));
+
+        // A held-out utterance resynthesised from its own alignment, above its recording.
+        let u = &held_out.utterances[0];
+        let resynth = synth.synthesize(&u.phones, &SynthOptions::default())?;
+        let truth = model.registrar.register_named(&u.name, &u.landmarks)?.frames;
+        let gif = out.join(format!("resynthesis-{}.gif", u.name));
+        triseme::preview::write(
+            triangles,
+            &resynth.animation.frames,
+            Some(&truth),
+            triseme::preview::ALIGNED,
+            resynth.animation.fps,
+            &gif,
+        )?;
+        written.push((format!("held-out {} resynthesised (top) and recorded (bottom)", u.name), gif));
+        bars.finish();
+    }
+    bars.stage("figures", None);
+    let figures = out.join("figures");
+    let files = triseme::figures::write_all(&model, &figures)?;
+    bars.finish();
+    written.push((format!("{} figure files of the model (Fig. 2-7)", files.len()), figures));
+
+    let eval =
+        triseme::eval::evaluate(&model, &held_out, &[triseme::RuleKind::Quartet], &SynthOptions::default())?;
+    let mut text_out = String::new();
+    text_out.push_str(&format!("triseme demo: done in {:.1} s\n", start.elapsed().as_secs_f64()));
+    for (what, path) in &written {
+        text_out.push_str(&format!("  {:<58} {}\n", what, path.display()));
+    }
+    text_out.push_str("held-out resynthesis (quartet rule) vs phoneme keyframes:\n");
+    for m in ["quartet", "keyframes"] {
+        if let Some(x) = eval.pooled.get(m) {
+            text_out.push_str(&format!(
+                "  {m:<10} LVE {:.3} px², lip error {:.3} px, lip-opening correlation {:.3}\n",
+                x.lve, x.lip_error, x.opening_correlation
+            ));
+        }
+    }
+    print_stdout(&text_out)?;
+    Ok(())
+}

@@ -59,6 +59,44 @@ enum Command {
     Synth(SynthArgs),
     /// Resynthesise every utterance of a held-out corpus and compare with the recording.
     Eval(EvalArgs),
+    /// The newcomer's tour: build a model from the bundled GRID subset, synthesise a new sentence,
+    /// and write the animation, previews and figures into a folder.
+    Demo {
+        /// Output folder.
+        #[arg(short, long, default_value = "out")]
+        output: PathBuf,
+        /// The corpus to build from.
+        #[arg(long, default_value = "fixtures/grid-s1")]
+        corpus: PathBuf,
+        /// The sentence to synthesise.
+        #[arg(long, default_value = "place green with j seven again")]
+        text: String,
+    },
+    /// Figures of a model (the paper's Fig. 2-7), PNG and SVG.
+    Analyze {
+        /// The model bundle.
+        model: PathBuf,
+        /// Output folder.
+        #[arg(short, long, default_value = "figures")]
+        output: PathBuf,
+    },
+    /// Software-render an animation (.npy, T×P×3, the corpus's convention): a GIF or a PNG folder.
+    Render {
+        /// The animation.
+        animation: PathBuf,
+        /// The mesh topology (OBJ; vertex i = landmark i).
+        #[arg(long)]
+        topology: PathBuf,
+        /// Output: preview.gif, or a folder for PNGs.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Ground truth to show below (same layout as the animation).
+        #[arg(long)]
+        side_by_side: Option<PathBuf>,
+        /// Frames per second.
+        #[arg(long, default_value_t = 25.0)]
+        fps: f64,
+    },
     /// Force-align a transcript to a WAV file and write a TextGrid (tiers words, phones).
     Align {
         /// The audio (any sample rate and channel count).
@@ -277,6 +315,30 @@ fn run(cli: Cli) -> Result<()> {
         Command::Synth(args) => commands::synth(args, &bars)?,
         Command::Eval(args) => commands::eval(args, &bars)?,
         Command::Embed(cmd) => commands::embed(cmd, &bars)?,
+        Command::Demo { output, corpus, text } => commands::demo(&output, &corpus, &text, &bars)?,
+        Command::Analyze { model, output } => {
+            let m = Model::load(&model)?;
+            let files = triseme::figures::write_all(&m, &output)?;
+            let mut out = String::new();
+            for f in files {
+                out.push_str(&format!("{}\n", f.display()));
+            }
+            print_stdout(&out)?;
+        }
+        Command::Render { animation, topology, output, side_by_side, fps } => {
+            let mesh = triseme_formats::read_obj(&topology)?;
+            let anim = triseme_formats::read_npy_landmarks(&animation)?;
+            let truth = side_by_side.as_deref().map(triseme_formats::read_npy_landmarks).transpose()?;
+            triseme::preview::write(
+                &mesh.triangles,
+                &anim,
+                truth.as_ref(),
+                triseme_render::Convention::GRID,
+                fps,
+                &output,
+            )?;
+            triseme::Progress::note(&bars, &format!("{}: {} frames", output.display(), anim.frames()));
+        }
         Command::Align { audio, transcript, output } => {
             let aligned = triseme::audio::align_file(&audio, &transcript)?;
             triseme_formats::write_alignment_textgrid(
