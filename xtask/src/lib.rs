@@ -10,6 +10,7 @@ pub mod args;
 pub mod datasets;
 pub mod diff;
 pub mod fsutil;
+pub mod fuzz;
 pub mod manifest;
 pub mod table2;
 

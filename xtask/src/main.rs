@@ -17,6 +17,12 @@ struct Command {
 
 const COMMANDS: &[Command] = &[
     Command {
+        name: "fuzz",
+        summary: "seed and run the cargo-fuzz targets of fuzz/ for a bounded time",
+        usage: xtask::fuzz::USAGE,
+        run: xtask::fuzz::run,
+    },
+    Command {
         name: "reproduce-table2",
         summary: "build the paper's Table 2 and keep fixtures/golden/table2.txt",
         usage: table2::USAGE,
