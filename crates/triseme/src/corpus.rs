@@ -1,7 +1,8 @@
 //! Loading a corpus directory: landmark sequences with their phone alignments.
 //!
-//! Layout: `DIR/utterances/<utt>.npy` (or `DIR/<utt>.npy`), each `(T, P, 3)` landmarks, next to
-//! an alignment with the same stem — `<utt>.TextGrid` (tier `phones`, and `words` if present),
+//! Layout: `DIR/utterances/<utt>.npy` (or `DIR/<utt>.npy`), each `(T, P, 3)` landmarks — or
+//! `DIR/utterances/<utt>/` holding one OBJ per frame (`v` lines, vertex i = landmark i, frames in
+//! file-name order) — next to an alignment with the same stem — `<utt>.TextGrid` (tier `phones`, and `words` if present),
 //! `<utt>.lab` (HTK, 100 ns units), `<utt>.phn` (TIMIT, 16 kHz samples) or `<utt>.json`
 //! (triseme's schema, `docs/formats.md`). Utterances are loaded in name order.
 
@@ -29,7 +30,9 @@ pub enum CorpusError {
         source: std::io::Error,
     },
     /// No landmark files at all.
-    #[error("{path}: no utterances found (expected <utt>.npy files in {path}/utterances or {path})")]
+    #[error(
+        "{path}: no utterances found (expected <utt>.npy files or <utt>/ folders of OBJ frames in {path}/utterances or {path})"
+    )]
     Empty {
         /// The corpus directory.
         path: String,
@@ -164,7 +167,13 @@ pub fn list_utterances(dir: &Path) -> Result<Vec<PathBuf>, CorpusError> {
     for e in entries {
         let e = e.map_err(|source| CorpusError::Io { path: base.display().to_string(), source })?;
         let p = e.path();
-        if p.extension().is_some_and(|x| x == "npy") && p.is_file() {
+        let obj_sequence = p.is_dir()
+            && std::fs::read_dir(&p).is_ok_and(|mut d| {
+                d.any(|f| {
+                    f.is_ok_and(|f| f.path().extension().is_some_and(|x| x.eq_ignore_ascii_case("obj")))
+                })
+            });
+        if (p.extension().is_some_and(|x| x == "npy") && p.is_file()) || obj_sequence {
             out.push(p);
         }
     }
@@ -175,10 +184,16 @@ pub fn list_utterances(dir: &Path) -> Result<Vec<PathBuf>, CorpusError> {
     Ok(out)
 }
 
-/// Finds the alignment file beside a landmark file.
+/// Finds the alignment file beside a landmark file (or OBJ-sequence folder).
 pub fn alignment_beside(npy: &Path) -> Result<PathBuf, CorpusError> {
     for ext in ALIGNMENT_EXTENSIONS {
-        let p = npy.with_extension(ext);
+        let p = if npy.is_dir() {
+            let mut name = npy.as_os_str().to_owned();
+            name.push(format!(".{ext}"));
+            PathBuf::from(name)
+        } else {
+            npy.with_extension(ext)
+        };
         if p.is_file() {
             return Ok(p);
         }
@@ -239,8 +254,35 @@ pub fn load(dir: &Path, config: &CorpusConfig, progress: &(dyn Fn() + Sync)) -> 
     Ok(Corpus { root: dir.to_path_buf(), points, utterances })
 }
 
+/// Reads an OBJ sequence: every `*.obj` in `dir`, in file-name order, one frame each.
+fn read_obj_sequence(dir: &Path) -> Result<LandmarkSeq, CorpusError> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map_err(|source| CorpusError::Io { path: dir.display().to_string(), source })?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x.eq_ignore_ascii_case("obj")))
+        .collect();
+    files.sort();
+    let mut points = None;
+    let mut data = Vec::new();
+    for f in &files {
+        let mesh = triseme_formats::read_obj(f)?;
+        let n = *points.get_or_insert(mesh.vertices.len());
+        if mesh.vertices.len() != n {
+            return Err(CorpusError::PointCount {
+                path: f.display().to_string(),
+                found: mesh.vertices.len(),
+                first: files[0].display().to_string(),
+                expected: n,
+            });
+        }
+        data.extend(mesh.vertices.iter().flat_map(|v| v.map(|c| c as f32)));
+    }
+    Ok(LandmarkSeq::new(files.len(), points.unwrap_or(0), data).expect("frames × points × 3"))
+}
+
 fn load_one(npy: &Path, config: &CorpusConfig) -> Result<Utterance, CorpusError> {
-    let landmarks = triseme_formats::read_npy_landmarks(npy)?;
+    let landmarks =
+        if npy.is_dir() { read_obj_sequence(npy)? } else { triseme_formats::read_npy_landmarks(npy)? };
     let frames = landmarks.frames();
     if frames == 0 || landmarks.points() == 0 {
         return Err(CorpusError::NoFrames { path: npy.display().to_string() });
@@ -262,6 +304,8 @@ fn load_one(npy: &Path, config: &CorpusConfig) -> Result<Utterance, CorpusError>
             duration,
         });
     }
-    let name = npy.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = if npy.is_dir() { npy.file_name() } else { npy.file_stem() }
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
     Ok(Utterance { name, npy_path: npy.to_path_buf(), alignment_path, landmarks, phones, words })
 }
