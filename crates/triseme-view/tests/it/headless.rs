@@ -1,7 +1,8 @@
 //! The page in a real browser: headless Chromium (Debian's `chromium`, or `$TRISEME_CHROMIUM`)
 //! with WebGL through SwiftShader, no network and no GPU. Each test writes a page, loads it from
 //! a `file://` URL, and reads back a screenshot (`--screenshot`) or the DOM (`--dump-dom`) after
-//! a virtual-time budget. Without Chromium each test prints a skip line and returns.
+//! a virtual-time budget. Without Chromium each test prints a skip line and returns, unless
+//! `TRISEME_REQUIRE_CHROMIUM` is set (as CI sets it), which makes that a failure.
 
 use std::io::Read;
 use std::path::{Path, PathBuf};
@@ -37,6 +38,10 @@ macro_rules! chromium_or_skip {
         match chromium() {
             Some(exe) => exe,
             None => {
+                assert!(
+                    std::env::var_os("TRISEME_REQUIRE_CHROMIUM").is_none(),
+                    "TRISEME_REQUIRE_CHROMIUM is set but chromium is not on PATH and TRISEME_CHROMIUM is not set"
+                );
                 println!("skipped: chromium is not on PATH and TRISEME_CHROMIUM is not set");
                 return;
             }
