@@ -15,7 +15,7 @@
   const BACKGROUND = 0xdcdcdc; // neutral grey; the tests count pixels that differ from it
   const SKIN = 0xc98f76;
   const FOV = 28; // degrees, vertical
-  const YAW = 18; // degrees: the camera sits slightly to the face's left (the viewer's right)
+  const YAW = 18; // degrees: the camera starts slightly to the face's left (the viewer's right)
   const PITCH = 6; // degrees above the face's centre
   const MARGIN = 1.05; // the framed box fills 1/MARGIN of the view's height or width
 
@@ -84,6 +84,8 @@
   const fillLight = new THREE.DirectionalLight(0xffffff, 0.6);
   scene.add(keyLight, fillLight);
 
+  // Dragging turns the camera around the face, the wheel zooms, a double click resets.
+  const view = { yaw: YAW, pitch: PITCH, zoom: 1 };
   const center = new THREE.Vector3();
   const size = new THREE.Vector3(1, 1, 1);
   let mixer = null;
@@ -107,8 +109,8 @@
   function frame() {
     const vfov = (FOV * Math.PI) / 180;
     const hfov = 2 * Math.atan(Math.tan(vfov / 2) * camera.aspect);
-    const yaw = (YAW * Math.PI) / 180;
-    const pitch = (PITCH * Math.PI) / 180;
+    const yaw = (view.yaw * Math.PI) / 180;
+    const pitch = (view.pitch * Math.PI) / 180;
     const dir = new THREE.Vector3(
       Math.sin(yaw) * Math.cos(pitch),
       Math.sin(pitch),
@@ -119,7 +121,7 @@
     const up = 0.5 * (size.y * Math.cos(pitch) + size.z * Math.sin(pitch));
     const depth = 0.5 * (size.z * Math.cos(yaw) + size.x * Math.sin(yaw));
     const distance =
-      MARGIN * Math.max(up / Math.tan(vfov / 2), across / Math.tan(hfov / 2)) + depth;
+      (MARGIN * Math.max(up / Math.tan(vfov / 2), across / Math.tan(hfov / 2))) / view.zoom + depth;
     camera.position.copy(center).addScaledVector(dir, distance);
     camera.near = distance / 100;
     camera.far = distance * 100;
@@ -250,6 +252,34 @@
     }
   });
   window.addEventListener('resize', resize);
+  const canvas = renderer.domElement;
+  let drag = null;
+  canvas.addEventListener('pointerdown', (e) => {
+    drag = { x: e.clientX, y: e.clientY, yaw: view.yaw, pitch: view.pitch };
+    canvas.setPointerCapture(e.pointerId);
+  });
+  canvas.addEventListener('pointermove', (e) => {
+    if (!drag) return;
+    view.yaw = drag.yaw - (e.clientX - drag.x) * 0.4;
+    view.pitch = Math.min(80, Math.max(-80, drag.pitch + (e.clientY - drag.y) * 0.4));
+    frame();
+  });
+  canvas.addEventListener('pointerup', () => {
+    drag = null;
+  });
+  canvas.addEventListener(
+    'wheel',
+    (e) => {
+      e.preventDefault();
+      view.zoom = Math.min(8, Math.max(0.5, view.zoom * Math.exp(-e.deltaY * 0.001)));
+      frame();
+    },
+    { passive: false },
+  );
+  canvas.addEventListener('dblclick', () => {
+    Object.assign(view, { yaw: YAW, pitch: PITCH, zoom: 1 });
+    frame();
+  });
 
   // ---- start -----------------------------------------------------------------------------------
   function start() {
@@ -294,7 +324,8 @@
       last = Math.max(last, times[times.length - 1]);
       if (times.length > 1) spacing = Math.max(spacing, times[1] - times[0]);
     }
-    return last + (spacing > 0 ? spacing / 2 : 0.02);
+    // Keyframe times are f32: round to the microsecond so 75 frames at 25 fps last 3 s, not 3.0000000186.
+    return Math.round((last + (spacing > 0 ? spacing / 2 : 0.02)) * 1e6) / 1e6;
   }
 
   function onLoad(gltf) {

@@ -279,3 +279,71 @@ fn a_bad_time_parameter_is_shown_as_an_error() {
     let error = attr(&state, "data-error").unwrap_or_default();
     assert!(error.contains("t=soon"), "{state:?}");
 }
+
+/// `node` on PATH, if it has WebSocket (Node 22+, or Node 20.10+ with the flag).
+fn node() -> Option<PathBuf> {
+    let path = std::env::var_os("PATH")?;
+    let node = std::env::split_paths(&path).map(|dir| dir.join("node")).find(|p| p.is_file())?;
+    let probe = Command::new(&node)
+        .args(["--experimental-websocket", "-e", "process.exit(typeof WebSocket === 'function' ? 0 : 1)"])
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .ok()?;
+    probe.success().then_some(node)
+}
+
+#[test]
+fn clicks_and_drags_drive_the_page() {
+    let exe = chromium_or_skip!();
+    let Some(node) = node() else {
+        println!("skipped: no node with WebSocket on PATH for scripts/view-test.mjs");
+        return;
+    };
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scripts/view-test.mjs");
+    let glb = mouth::mouth_glb(75);
+    let wav = mouth::tone_wav(3.0, 16_000);
+    for (name, audio) in [("clicks-audio.html", Some(wav.as_slice())), ("clicks.html", None)] {
+        let dir = tempfile::tempdir().unwrap();
+        let page = dir.path().join(name);
+        triseme_view::write_page(&page, &glb, audio, "clicks").unwrap();
+        let output = {
+            let _one = BROWSER.lock().unwrap_or_else(|e| e.into_inner());
+            Command::new(&node)
+                .arg("--experimental-websocket")
+                .arg(&script)
+                .arg(&page)
+                .arg("--chromium")
+                .arg(&exe)
+                .stdin(Stdio::null())
+                .output()
+                .unwrap()
+        };
+        let stdout = String::from_utf8_lossy(&output.stdout);
+        assert!(
+            output.status.success(),
+            "{name}: view-test.mjs failed ({}):\n{stdout}\n{}",
+            output.status,
+            String::from_utf8_lossy(&output.stderr)
+        );
+        let report: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+        println!("{name}: {report}");
+        assert_eq!(report["ready"], true, "{report}");
+        assert_eq!(report["hasAudio"], audio.is_some(), "{report}");
+        // With audio the page waits for a click (browsers refuse autoplay); without, it plays.
+        let initially = report["initial"]["playing"].as_bool().unwrap();
+        assert_eq!(initially, audio.is_none(), "{report}");
+        for (i, click) in report["clicks"].as_array().unwrap().iter().enumerate() {
+            let playing = click["playing"].as_bool().unwrap();
+            assert_eq!(playing, (i == 0) != initially, "click {i} toggles: {report}");
+            let (t, later) = (click["time"].as_f64().unwrap(), click["later"].as_f64().unwrap());
+            if playing {
+                assert!(later > t + 0.05, "click {i}: playing but the clock held: {report}");
+            } else {
+                assert_eq!(later, t, "click {i}: paused but the clock moved: {report}");
+            }
+        }
+        assert_eq!(report["dragChangedScreenshot"], true, "dragging did not turn the face: {report}");
+    }
+}
