@@ -347,3 +347,13 @@ fn clicks_and_drags_drive_the_page() {
         assert_eq!(report["dragChangedScreenshot"], true, "dragging did not turn the face: {report}");
     }
 }
+
+#[test]
+fn without_webgl_the_page_says_so() {
+    let exe = chromium_or_skip!();
+    let page = write("nowebgl.html", &mouth::mouth_glb(10), None);
+    let state = body_state(&exe, &page.url, &["--disable-webgl"]);
+    assert_eq!(attr(&state, "data-ready"), Some("0"), "{state:?}");
+    let error = attr(&state, "data-error").unwrap_or_default();
+    assert!(error.starts_with("this browser cannot draw WebGL"), "{state:?}");
+}
