@@ -2,6 +2,7 @@
 
 mod bundle;
 mod planted;
+mod synth;
 
 use std::path::{Path, PathBuf};
 

@@ -1,0 +1,158 @@
+//! Synthesis end to end on the fixture corpus: determinism, awkward targets, evaluation.
+
+use std::sync::OnceLock;
+
+use triseme::synth::{SynthOptions, Synthesizer};
+use triseme::{BuildConfig, Model, Quiet, RuleKind};
+use triseme_core::{Alignment, PhoneSegment, Phoneme};
+
+/// One model of the fixture corpus, shared by the tests of this module.
+pub fn model() -> &'static Model {
+    static MODEL: OnceLock<Model> = OnceLock::new();
+    MODEL.get_or_init(|| {
+        let config = BuildConfig::default();
+        let corpus = triseme::corpus::load(&crate::fixture_corpus(), &config.corpus, &|| {}).unwrap();
+        triseme::build(&corpus, &config, &Quiet).unwrap().0
+    })
+}
+
+fn alignment(phones: &[(Phoneme, f64)]) -> Alignment {
+    let mut t = 0.0;
+    Alignment::new(
+        phones
+            .iter()
+            .map(|&(phoneme, d)| {
+                let s = PhoneSegment { phoneme, start: t, end: t + d };
+                t += d;
+                s
+            })
+            .collect(),
+    )
+    .unwrap()
+}
+
+#[test]
+fn output_is_byte_identical_across_runs_for_every_rule() {
+    let m = model();
+    let utt = triseme::corpus::read_alignment(
+        &crate::fixture_corpus().join("utterances/bbal7s.TextGrid"),
+        "phones",
+    )
+    .unwrap()
+    .0;
+    for rule in RuleKind::ALL {
+        let synth = Synthesizer::new(m, rule).unwrap();
+        let a = synth.synthesize(&utt, &SynthOptions::default()).unwrap();
+        let b = Synthesizer::new(m, rule).unwrap().synthesize(&utt, &SynthOptions::default()).unwrap();
+        assert_eq!(a.animation.frames.as_slice(), b.animation.frames.as_slice(), "{rule}");
+        let dir = tempfile::tempdir().unwrap();
+        let (p, q) = (dir.path().join("a.glb"), dir.path().join("b.glb"));
+        triseme::export::write(m, &a.animation, &p).unwrap();
+        triseme::export::write(m, &b.animation, &q).unwrap();
+        assert_eq!(std::fs::read(p).unwrap(), std::fs::read(q).unwrap(), "{rule}: .glb bytes");
+        // 3.0 s at 25 fps.
+        assert_eq!(a.animation.frames.frames(), 75);
+        assert!(a.animation.frames.as_slice().iter().all(|v| v.is_finite()));
+    }
+}
+
+#[test]
+fn awkward_targets_synthesise() {
+    use Phoneme::*;
+    let m = model();
+    // Phonemes the corpus lacks (ZH, OY, NG, ER; the fixture lacks more), triphones never seen,
+    // 30 ms phones (shorter than a 40 ms frame), a 2 s silence, and a phoneme with no Table 1
+    // entry of its own (EL → L).
+    let target = alignment(&[
+        (SIL, 2.0),
+        (ZH, 0.03),
+        (OY, 0.12),
+        (NG, 0.03),
+        (ER, 0.2),
+        (EL, 0.03),
+        (W, 0.03),
+        (SIL, 2.0),
+        (B, 0.1),
+        (SIL, 0.5),
+    ]);
+    for rule in RuleKind::ALL {
+        for average in [1, 24] {
+            let s = Synthesizer::new(m, rule)
+                .unwrap()
+                .synthesize(&target, &SynthOptions { average, ..SynthOptions::default() })
+                .unwrap();
+            assert_eq!(s.animation.frames.frames(), (target.end() * 25.0f64).ceil() as usize);
+            assert!(s.animation.frames.as_slice().iter().all(|v| v.is_finite()), "{rule} average {average}");
+            assert_eq!(s.selection.slots.len(), target.len());
+        }
+    }
+    // Another frame rate.
+    let s = Synthesizer::new(m, RuleKind::Quartet)
+        .unwrap()
+        .synthesize(&target, &SynthOptions { fps: 60.0, ..SynthOptions::default() })
+        .unwrap();
+    assert_eq!(s.animation.frames.frames(), (target.end() * 60.0f64).ceil() as usize);
+}
+
+#[test]
+fn the_table_is_complete_and_says_where_quartets_came_from() {
+    let m = model();
+    for &p in Phoneme::ALL {
+        assert!(m.table.get(p).is_some(), "{p} has a quartet");
+    }
+    // The fixture corpus never says ZH: its quartet is the paper's.
+    assert_eq!(m.sources[&Phoneme::ZH], triseme::QuartetSource::PaperTable1);
+    assert_eq!(m.table.get(Phoneme::ZH), triseme_taxonomy::paper_table1().get(Phoneme::ZH));
+    assert_eq!(m.sources[&Phoneme::B], triseme::QuartetSource::Learned);
+    assert!(m.table1().contains("ZH†"));
+}
+
+#[test]
+fn evaluation_reports_every_method_and_beats_the_mean_face() {
+    let m = model();
+    let config = BuildConfig::default();
+    let corpus = triseme::corpus::load(&crate::fixture_corpus(), &config.corpus, &|| {}).unwrap();
+    let (_, few) = corpus.split(&["bbal7s".into(), "lgaf4n".into(), "brwg8p".into()]).unwrap();
+    let report = triseme::eval::evaluate(m, &few, &RuleKind::ALL, &SynthOptions::default()).unwrap();
+    assert_eq!(report.utterances.len(), 3);
+    for method in ["quartet", "pca", "classes", "exact", "keyframes", "mean-face"] {
+        let x = report.pooled[method];
+        assert!(x.frames > 0 && x.lve.is_finite() && x.lve > 0.0, "{method}: {x:?}");
+    }
+    // In-sample (these utterances are in the model), synthesis must beat the still mean face.
+    assert!(report.pooled["quartet"].lve < report.pooled["mean-face"].lve);
+    assert!(report.pooled["quartet"].opening_correlation > 0.5);
+    // brwg8p's 12 leading NaN frames were filled by registration and are compared.
+    let brwg = report.utterances.iter().find(|u| u.name == "brwg8p").unwrap();
+    assert_eq!(brwg.methods["quartet"].frames, 75);
+}
+
+#[test]
+fn text_and_expressions() {
+    let m = model();
+    let timed = triseme::text::timing(m, "bin blue at f two now", 1.0, false).unwrap();
+    let words: Vec<&str> = timed.words.iter().map(|w| w.word.as_str()).filter(|w| !w.is_empty()).collect();
+    assert_eq!(words, ["bin", "blue", "at", "f", "two", "now"]);
+    let fast = triseme::text::timing(m, "bin blue at f two now", 2.0, false).unwrap();
+    assert!(fast.alignment.end() < timed.alignment.end());
+    let err = triseme::text::timing(m, "bin qwzxv now", 1.0, false).unwrap_err().to_string();
+    assert!(err.contains("qwzxv"), "{err}");
+    // An expression from a file-less library entry, applied over a span.
+    let smile = triseme_animation::Expression::new("smile", vec![0.5; 3 * m.points]).unwrap();
+    let options = SynthOptions {
+        expressions: vec![triseme::synth::parse_expression_use("smile:1.0@0.5-1.0").unwrap()],
+        extra_expressions: vec![smile],
+        ..SynthOptions::default()
+    };
+    let synth = Synthesizer::new(m, RuleKind::Quartet).unwrap();
+    let plain = synth.synthesize(&timed.alignment, &SynthOptions::default()).unwrap();
+    let with = synth.synthesize(&timed.alignment, &options).unwrap();
+    let frame = |s: &triseme::Synthesis, t: usize| s.animation.frames.frame(t).to_vec();
+    assert_eq!(frame(&plain, 0), frame(&with, 0), "no expression before its span");
+    let mid = (0.75 * 25.0) as usize;
+    let d: f32 = frame(&with, mid).iter().zip(frame(&plain, mid)).map(|(a, b)| a - b).sum::<f32>()
+        / (3 * m.points) as f32;
+    assert!((d - 0.5).abs() < 1e-3, "full intensity in the middle of the span: {d}");
+    assert!(triseme::synth::parse_expression_use("smile@0.5").is_err());
+    assert!(triseme::synth::parse_expression_use("smile:1@2-1").is_err());
+}
