@@ -53,6 +53,11 @@ pub const DEFAULT_ORDER: usize = 4;
 /// The effective cut-off is at most this fraction of the Nyquist frequency `fps/2`.
 pub const NYQUIST_FRACTION: f64 = 0.9;
 
+/// The reflection padding at each end of a track is at most this many samples (six periods of
+/// the cut-off reach it only below `fps / 10,923`, e.g. 0.0023 Hz at 25 fps, far below any
+/// mouth motion), so the filter's memory is bounded whatever the cut-off.
+pub const MAX_PAD_SAMPLES: usize = 1 << 16;
+
 /// A zero-phase Butterworth low-pass: its cut-off (Hz) and the order of one pass (even, 2–8).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct LowPass {
@@ -162,9 +167,11 @@ impl LowPass {
 
     fn pad_len(&self, fps: f64) -> usize {
         // Six periods of the cut-off, and never less than 6·(order + 1) samples: the start-up
-        // transient of the sections has decayed long before the data begin.
+        // transient of the sections has decayed long before the data begin. At most
+        // MAX_PAD_SAMPLES: a valid but absurd cut-off (1e-38 Hz) would otherwise ask for
+        // `usize::MAX` samples of padding (found by fuzzing synthesis).
         let periods = (6.0 * fps / self.effective_cutoff(fps)).ceil() as usize;
-        periods.max(6 * (self.order + 1))
+        periods.max(6 * (self.order + 1)).min(MAX_PAD_SAMPLES)
     }
 
     /// Filters one track sampled at `fps` in place (zero phase, reflection-padded). A track

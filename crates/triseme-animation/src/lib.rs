@@ -43,7 +43,7 @@ pub use expression::{
     DEFAULT_RAMP_SECONDS, Expression, ExpressionUse, MarkedSegment, apply_expressions,
     apply_expressions_to_coefficients, ramp,
 };
-pub use filter::{DEFAULT_CUTOFF_HZ, DEFAULT_ORDER, LowPass, NYQUIST_FRACTION};
+pub use filter::{DEFAULT_CUTOFF_HZ, DEFAULT_ORDER, LowPass, MAX_PAD_SAMPLES, NYQUIST_FRACTION};
 pub use pipeline::{AnimationParams, DEFAULT_FPS, animate, render_coefficients};
 pub use reconstruct::{FaceLayout, reconstruct};
 pub use timeline::{MAX_FRAMES, Timeline, denormalise, normalise, smoothstep};

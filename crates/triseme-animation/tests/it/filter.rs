@@ -209,3 +209,27 @@ fn invalid_parameters_and_nan_are_errors() {
     let err = f.apply(&mut m, 25.0).unwrap_err();
     assert_eq!(err.to_string(), "low-pass input: frame 1, column 1 is NaN, expected a finite number");
 }
+
+/// Fuzzing `synth` found this: a valid but absurd cut-off (6.07e-39 Hz, from the crash input
+/// `fuzz/artifacts/synth/oom-67a3…`) asked for `usize::MAX` samples of reflection padding and
+/// the process ran out of memory. The padding is now capped at `MAX_PAD_SAMPLES` per end.
+#[test]
+fn an_absurdly_low_cutoff_is_bounded_and_finite() {
+    for cutoff_hz in [6.071728731574685e-39, f64::MIN_POSITIVE, 1e-9] {
+        let f = LowPass::new(cutoff_hz).unwrap();
+        let mut ramp: Vec<f64> = (0..25).map(|i| 0.5 - 0.1 * i as f64).collect();
+        f.filter_track(&mut ramp, 25.0).unwrap();
+        for (i, v) in ramp.iter().enumerate() {
+            assert!(
+                (v - (0.5 - 0.1 * i as f64)).abs() < 1e-9,
+                "cut-off {cutoff_hz}: a ramp passes: {ramp:?}"
+            );
+        }
+        let input = sine(3.0, 25.0, 25, 0.3);
+        let mut m = Matrix::new(25, 1, input.clone()).unwrap();
+        f.apply(&mut m, 25.0).unwrap();
+        let peak = input.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        assert!(m.as_slice().iter().all(|v| v.is_finite() && v.abs() <= 4.0 * peak), "{:?}", m.as_slice());
+    }
+    assert_eq!(triseme_animation::MAX_PAD_SAMPLES, 65_536);
+}
