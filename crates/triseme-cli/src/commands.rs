@@ -230,6 +230,10 @@ pub(crate) fn demo(out: &Path, corpus_dir: &Path, text: &str, bars: &Bars) -> Re
         write_animation(&model, &result.animation, &p)?;
         written.push((format!("\"{text}\" as .{ext}"), p));
     }
+    let page = out.join("sentence.html");
+    let glb = std::fs::read(out.join("sentence.glb")).context("reading the demo's .glb")?;
+    triseme_view::write_page(&page, &glb, None, text)?;
+    written.push(("a page that plays it (open in a browser; works offline)".into(), page));
     let timing = out.join("sentence.TextGrid");
     triseme_formats::write_alignment_textgrid(
         &timing,

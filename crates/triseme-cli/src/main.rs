@@ -97,6 +97,20 @@ enum Command {
         #[arg(long, default_value_t = 25.0)]
         fps: f64,
     },
+    /// Write a self-contained HTML page that plays a .glb animation (in sync with audio if given).
+    View {
+        /// The animation (.glb).
+        animation: PathBuf,
+        /// Audio to play with it (WAV).
+        #[arg(long)]
+        audio: Option<PathBuf>,
+        /// Output page.
+        #[arg(short, long, default_value = "view.html")]
+        output: PathBuf,
+        /// Page title.
+        #[arg(long, default_value = "triseme")]
+        title: String,
+    },
     /// Force-align a transcript to a WAV file and write a TextGrid (tiers words, phones).
     Align {
         /// The audio (any sample rate and channel count).
@@ -315,6 +329,13 @@ fn run(cli: Cli) -> Result<()> {
         Command::Synth(args) => commands::synth(args, &bars)?,
         Command::Eval(args) => commands::eval(args, &bars)?,
         Command::Embed(cmd) => commands::embed(cmd, &bars)?,
+        Command::View { animation, audio, output, title } => {
+            let info = triseme_view::write_page_from_files(&output, &animation, audio.as_deref(), &title)?;
+            triseme::Progress::note(
+                &bars,
+                &format!("{}: {} bytes, works offline; open it in a browser", output.display(), info.bytes),
+            );
+        }
         Command::Demo { output, corpus, text } => commands::demo(&output, &corpus, &text, &bars)?,
         Command::Analyze { model, output } => {
             let m = Model::load(&model)?;

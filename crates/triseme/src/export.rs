@@ -25,11 +25,19 @@ pub fn format_of(path: &Path) -> Option<ExportFormat> {
 
 /// The `.glb` exporter for `model`: its mean face and face basis in glTF's convention.
 pub fn glb_exporter(model: &Model) -> Result<GlbExporter, Error> {
-    let triangles = model.triangles.clone().ok_or_else(|| {
+    let mut triangles = model.triangles.clone().ok_or_else(|| {
         Error::Insufficient(
             "the model has no mesh topology (build it from a corpus with face_topology.obj) so it cannot write .glb".into(),
         )
     })?;
+    if model.points == 468 {
+        // MediaPipe FaceMesh: drop the triangles that close the mouth and eyes, so they open.
+        let t: Vec<[usize; 3]> = triangles.iter().map(|t| t.map(|i| i as usize)).collect();
+        triangles = triseme_render::drop_triangles_within(&t, &triseme_render::mediapipe::OPENINGS)
+            .into_iter()
+            .map(|t| t.map(|i| i as u32))
+            .collect();
+    }
     let p = model.points;
     let mut centroid = [0.0f64; 3];
     for v in model.mean_face.chunks_exact(3) {

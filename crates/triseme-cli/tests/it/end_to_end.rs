@@ -1,0 +1,182 @@
+use std::sync::OnceLock;
+
+use crate::{stderr, triseme};
+
+/// A model of the fixture corpus built once by the binary, in a temporary directory kept for
+/// the process's lifetime.
+fn model() -> &'static str {
+    static PATH: OnceLock<(tempfile::TempDir, String)> = OnceLock::new();
+    &PATH
+        .get_or_init(|| {
+            let dir = tempfile::tempdir().unwrap();
+            let path = dir.path().join("fixture.tsm").display().to_string();
+            let o = triseme(&["-q", "build", "fixtures/grid-s1", "-o", &path]);
+            assert!(o.status.success(), "{}", stderr(&o));
+            (dir, path)
+        })
+        .1
+}
+
+fn glb_is_valid(path: &std::path::Path) {
+    let bytes = std::fs::read(path).unwrap();
+    assert_eq!(&bytes[..4], b"glTF");
+    assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()) as usize, bytes.len());
+}
+
+#[test]
+fn text_to_glb_in_one_command() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("text.glb");
+    let timing = dir.path().join("text.TextGrid");
+    let o = triseme(&[
+        "synth",
+        model(),
+        "--text",
+        "set white with p two soon",
+        "-o",
+        out.to_str().unwrap(),
+        "--timing",
+        timing.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    glb_is_valid(&out);
+    let grid = triseme_formats::read_textgrid(&timing).unwrap();
+    assert_eq!(grid.words().unwrap().iter().filter(|w| !w.word.is_empty()).count(), 6);
+}
+
+#[test]
+fn wav_to_glb_in_one_command() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("audio.glb");
+    let o = triseme(&[
+        "synth",
+        model(),
+        "--audio",
+        "fixtures/grid-s1/audio/bbal7s.wav",
+        "--transcript",
+        "bin blue at l seven soon",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    glb_is_valid(&out);
+    let aligned = dir.path().join("a.TextGrid");
+    let o = triseme(&[
+        "align",
+        "fixtures/grid-s1/audio/bbal7s.wav",
+        "--transcript",
+        "bin blue at l seven soon",
+        "-o",
+        aligned.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let grid = triseme_formats::read_textgrid(&aligned).unwrap();
+    assert!(grid.phones().unwrap().len() >= 20);
+}
+
+#[test]
+fn bad_audio_and_unknown_words_are_clear_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x.glb");
+    let wav = |name: &str, bytes: &[u8]| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, bytes).unwrap();
+        p
+    };
+    let real = std::fs::read(crate::root().join("fixtures/grid-s1/audio/bbal7s.wav")).unwrap();
+    let mut silent = real.clone();
+    silent[44..].fill(0);
+    let mut empty = real[..44].to_vec();
+    empty[40..44].copy_from_slice(&0u32.to_le_bytes());
+    empty[4..8].copy_from_slice(&36u32.to_le_bytes());
+    let cases = [
+        (wav("not.wav", b"this is a text file, not a WAV"), "not a WAV"),
+        (wav("truncated.wav", &real[..30]), "truncated"),
+        (wav("empty.wav", &empty), "empty (0 samples)"),
+        (wav("silent.wav", &silent), "silent"),
+    ];
+    for (path, expected) in &cases {
+        let o = triseme(&[
+            "synth",
+            model(),
+            "--audio",
+            path.to_str().unwrap(),
+            "--transcript",
+            "bin blue",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        let err = stderr(&o);
+        assert!(!o.status.success());
+        assert!(err.contains(path.to_str().unwrap()) || err.contains("WAV"), "names the file: {err}");
+        assert!(err.to_lowercase().contains(&expected.to_lowercase()), "{expected:?} in: {err}");
+        assert!(!out.exists(), "no partial output");
+    }
+    let o = triseme(&["synth", model(), "--text", "bin blorpt at zzyzx now", "-o", out.to_str().unwrap()]);
+    let err = stderr(&o);
+    assert!(!o.status.success());
+    assert!(err.contains("blorpt") && err.contains("zzyzx"), "lists every unknown word: {err}");
+    let o = triseme(&[
+        "synth",
+        model(),
+        "--audio",
+        "fixtures/grid-s1/audio/bbal7s.wav",
+        "--transcript",
+        "bin blorpt",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("blorpt"), "{}", stderr(&o));
+}
+
+#[test]
+fn every_output_format_and_eval() {
+    let dir = tempfile::tempdir().unwrap();
+    for name in ["x.npy", "x.csv", "x.glb", "frames"] {
+        let out = dir.path().join(name);
+        let o = triseme(&[
+            "synth",
+            model(),
+            "--alignment",
+            "fixtures/grid-s1/utterances/pbac3a.TextGrid",
+            "-o",
+            out.to_str().unwrap(),
+            "--rule",
+            "pca",
+        ]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        assert!(out.exists());
+    }
+    let npy = triseme_formats::read_npy_landmarks(&dir.path().join("x.npy")).unwrap();
+    assert_eq!((npy.frames(), npy.points()), (75, 468));
+    assert_eq!(std::fs::read_dir(dir.path().join("frames")).unwrap().count(), 75);
+    let o = triseme(&[
+        "synth",
+        model(),
+        "--alignment",
+        "fixtures/grid-s1/utterances/pbac3a.TextGrid",
+        "-o",
+        "x.mp4",
+    ]);
+    assert!(!o.status.success() && stderr(&o).contains("unknown output format"), "{}", stderr(&o));
+    let o = triseme(&["synth", model(), "--alignment", "x.TextGrid", "--rule", "fancy", "-o", "x.npy"]);
+    assert!(!o.status.success() && stderr(&o).contains("unknown rule"), "{}", stderr(&o));
+    let json = dir.path().join("eval.json");
+    let o = triseme(&[
+        "eval",
+        model(),
+        "--corpus",
+        "fixtures/grid-s1",
+        "--rules",
+        "quartet,exact",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("keyframes") && stdout.contains("mean-face"), "{stdout}");
+    assert!(stderr(&o).contains("not held-out"), "warns that the corpus was in the model");
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    assert_eq!(report["utterances"].as_array().unwrap().len(), 42);
+}
