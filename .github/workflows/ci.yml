@@ -39,6 +39,16 @@ jobs:
           - triseme-lle
           - triseme-substitution
           - triseme-synthetic
+          - triseme-viseme-model
+          - triseme-selection
+          - triseme-animation
+          - triseme-lexicon
+          - triseme-align
+          - triseme-render
+          - triseme-plots
+          - triseme-view
+          - triseme
+          - triseme-cli
           - xtask
     steps:
       - uses: actions/checkout@v4
