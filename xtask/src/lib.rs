@@ -7,8 +7,10 @@
 //! dependencies (anyhow, sha2, triseme-taxonomy) keep `cargo xtask` quick to compile.
 
 pub mod args;
+pub mod bench;
 pub mod datasets;
 pub mod diff;
+pub mod experiment;
 pub mod fsutil;
 pub mod fuzz;
 pub mod manifest;

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 use xtask::args::Args;
-use xtask::{datasets, table2};
+use xtask::{bench, datasets, experiment, table2};
 
 /// A subcommand: name, one-line summary, usage, entry point.
 struct Command {
@@ -16,6 +16,18 @@ struct Command {
 }
 
 const COMMANDS: &[Command] = &[
+    Command {
+        name: "bench",
+        summary: "run the benchmarks and write docs/benchmarks.md (`bench lle`: LLE vs scikit-learn only)",
+        usage: bench::USAGE,
+        run: bench::run,
+    },
+    Command {
+        name: "experiment",
+        summary: "`experiment reduction`: the paper's corpus-reduction test, written to docs/results.md",
+        usage: experiment::USAGE,
+        run: experiment::run,
+    },
     Command {
         name: "fuzz",
         summary: "seed and run the cargo-fuzz targets of fuzz/ for a bounded time",
