@@ -18,7 +18,7 @@ fn main() {
     let root = cases::workspace_root();
     let tmp = root.join("target/lle-reference");
     std::fs::create_dir_all(&tmp).expect("create target/lle-reference");
-    std::fs::create_dir_all(root.join("fixtures/reference")).expect("create fixtures/reference");
+    std::fs::create_dir_all(cases::reference_dir()).expect("create the reference directory");
     for case in cases::CASES {
         if !only.is_empty() && !only.iter().any(|o| o == case.name) {
             continue;
@@ -27,7 +27,9 @@ fn main() {
         let input = tmp.join(format!("{}-input.npy", case.name));
         std::fs::write(&input, &bytes).expect("write input");
         println!("{}: {} input bytes, sha256 {}", case.name, bytes.len(), npy::sha256_hex(&bytes));
-        let rel = |p: &std::path::Path| p.strip_prefix(&root).expect("inside the workspace").to_path_buf();
+        let rel = |p: &std::path::Path| {
+            p.strip_prefix(&root).map(|r| r.to_path_buf()).unwrap_or_else(|_| p.to_path_buf())
+        };
         let status = Command::new("python3")
             .current_dir(&root)
             .arg("scripts/sklearn_lle.py")

@@ -30,6 +30,14 @@ pub const CASES: &[Case] = &[
     Case { name: "lle-grid-lips", input: Input::Npy("fixtures/reference/grid-lips-8d.npy") },
 ];
 
+/// Where the references live: `fixtures/reference`, or `$TRISEME_REFERENCE_OUT` when set (so
+/// `cargo xtask build-dataset --check` can regenerate them into a scratch directory).
+pub fn reference_dir() -> PathBuf {
+    std::env::var_os("TRISEME_REFERENCE_OUT")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| workspace_root().join("fixtures/reference"))
+}
+
 /// The workspace root.
 pub fn workspace_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -55,11 +63,11 @@ impl Case {
 
     /// Path of the reference embedding.
     pub fn reference_path(&self) -> PathBuf {
-        workspace_root().join("fixtures/reference").join(format!("{}.npy", self.name))
+        reference_dir().join(format!("{}.npy", self.name))
     }
 
     /// Path of the reference's metadata (the script's JSON record).
     pub fn meta_path(&self) -> PathBuf {
-        workspace_root().join("fixtures/reference").join(format!("{}.json", self.name))
+        reference_dir().join(format!("{}.json", self.name))
     }
 }
