@@ -458,6 +458,74 @@ pub struct Size {
     pub frames: usize,
     /// Triphones in the model's database, when the build reported it.
     pub triphones: Option<usize>,
+    /// How this model's viseme table compares with the full-corpus model's (`None` when
+    /// `triseme table1` could not be read).
+    pub quartets: Option<TableAgreement>,
+}
+
+/// A model's viseme table from `triseme table1` (lines `QQQQ  P, P†, …`): phoneme → (quartet,
+/// learned from the corpus). A `†` or `‡` marks a fallback quartet, not a learned one.
+pub fn parse_table1(text: &str) -> BTreeMap<String, (String, bool)> {
+    let mut out = BTreeMap::new();
+    for line in text.lines() {
+        let Some((quartet, members)) = line.split_once("  ") else { continue };
+        if quartet.len() != 4 || !quartet.bytes().all(|b| b.is_ascii_digit()) {
+            continue;
+        }
+        for m in members.split(',').map(str::trim).filter(|m| !m.is_empty()) {
+            let name = m.trim_end_matches(['†', '‡']);
+            out.insert(name.to_owned(), (quartet.to_owned(), name == m));
+        }
+    }
+    out
+}
+
+/// How a model's viseme table compares with the full-corpus model's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TableAgreement {
+    /// Phonemes whose quartet the model learned from its own samples.
+    pub learned: usize,
+    /// Of those, how many the full model learned with the same quartet.
+    pub same: usize,
+    /// Ordered pairs (desired, candidate) of distinct phonemes learned by both models.
+    pub pairs: usize,
+    /// Of those, how many the quartet inclusion rule (candidate ⊂ desired, digit-wise ≤) judges
+    /// the same way in both models.
+    pub pairs_same: usize,
+}
+
+impl TableAgreement {
+    /// `pairs_same` as a percentage of `pairs` (NaN without pairs).
+    pub fn percent_pairs(&self) -> f64 {
+        100.0 * self.pairs_same as f64 / self.pairs as f64
+    }
+}
+
+fn included(candidate: &str, desired: &str) -> bool {
+    candidate.len() == desired.len() && candidate.bytes().zip(desired.bytes()).all(|(c, d)| c <= d)
+}
+
+/// Compares `model`'s table with `full`'s: equal quartets, and agreement of the inclusion rule
+/// over every ordered pair of phonemes both learned.
+pub fn quartet_agreement(
+    full: &BTreeMap<String, (String, bool)>,
+    model: &BTreeMap<String, (String, bool)>,
+) -> TableAgreement {
+    let learned: Vec<(&String, &String)> =
+        model.iter().filter(|(_, v)| v.1).map(|(p, v)| (p, &v.0)).collect();
+    let same = learned.iter().filter(|(p, q)| full.get(*p).is_some_and(|f| f.1 && &f.0 == *q)).count();
+    let both: Vec<(&String, &String)> =
+        learned.iter().filter_map(|&(p, q)| full.get(p).filter(|f| f.1).map(|f| (q, &f.0))).collect();
+    let (mut pairs, mut pairs_same) = (0, 0);
+    for (i, (qa, fa)) in both.iter().enumerate() {
+        for (j, (qb, fb)) in both.iter().enumerate() {
+            if i != j {
+                pairs += 1;
+                pairs_same += usize::from(included(qb, qa) == included(fb, fa));
+            }
+        }
+    }
+    TableAgreement { learned: learned.len(), same, pairs, pairs_same }
 }
 
 /// What the report says about its inputs.
@@ -551,8 +619,8 @@ pub fn findings(a: &Analysis, sizes: &[Size], average: usize) -> String {
     if last > 0 {
         let _ = write!(
             s,
-            "At 1/{} of the corpus ({} utterances) LVE has risen by {} px² for quartet and by {} px² \
-             for pca, and the opening correlation r̄ has changed by {} and {}. ",
+            "At 1/{} of the corpus ({} utterances) LVE has changed by {} px² for quartet and by {} px² \
+             for pca, and the opening correlation r̄ by {} and {}. ",
             a.divisors[last],
             sizes[last].utterances,
             show_signed(&a.change[last][q][lve], 3),
@@ -582,28 +650,52 @@ pub fn findings(a: &Analysis, sizes: &[Size], average: usize) -> String {
     }
     let verdict = match (for_q.is_empty(), for_p.is_empty()) {
         (true, true) => {
-            "At every reduction the 95 % interval of the difference in degradation (quartet's change \
-             minus pca's) contains zero, for LVE and for r̄: within what 100 held-out utterances can resolve, \
-             the two rules degrade alike, and this data neither supports nor refutes the paper's claim."
+            "At every reduction the 95 % interval of the difference between the two rules' changes \
+             (quartet's minus pca's) contains zero, for LVE and for r̄: within what the held-out utterances \
+             can resolve, the two rules degrade alike, and this data neither supports nor refutes the \
+             paper's claim."
                 .to_owned()
         }
         (false, true) => format!(
-            "The quartet rule degraded less than pca, with the interval of the difference excluding zero, for {}, \
-             and at no size measurably more: on these metrics the data support the paper's claim.",
+            "The quartet rule fared better than pca under reduction (its change from the full corpus was the \
+             more favourable one, with the interval of the difference excluding zero) for {}, and at no size \
+             measurably worse: on these metrics the data support the paper's claim.",
             join_words(&for_q)
         ),
         (true, false) => format!(
-            "The pca rule degraded less than quartet, with the interval of the difference excluding zero, for {}, \
-             and at no size measurably more: on these metrics the data do not support the paper's claim.",
+            "The pca rule fared better than quartet under reduction (its change from the full corpus was the \
+             more favourable one, with the interval of the difference excluding zero) for {}, and at no size \
+             measurably worse: on these metrics the data go against the paper's claim.",
             join_words(&for_p)
         ),
         (false, false) => format!(
-            "The evidence is mixed: quartet degraded measurably less for {}, pca for {}.",
+            "The evidence is mixed: quartet fared measurably better under reduction for {}, pca for {}.",
             join_words(&for_q),
             join_words(&for_p)
         ),
     };
     s.push_str(&verdict);
+    if last > 0 && RULES.iter().all(|m| a.change[last][a.method(m)][lve].below_zero()) {
+        let _ = write!(
+            s,
+            " Note that in this setting every rule's LVE is lower at 1/{} than with the full corpus (intervals \
+             excluding zero): the error did not grow as the corpus shrank, so the comparison is between \
+             improvements, not degradations.",
+            a.divisors[last]
+        );
+    }
+    if let Some(t) = sizes.get(last).and_then(|z| z.quartets).filter(|_| last > 0) {
+        let _ = write!(
+            s,
+            " Each reduced model re-learns its viseme table too: at 1/{} {} of its {} learned quartets equal \
+             the full model's, and the inclusion rule judges {:.0} % of the phoneme pairs as the full model's \
+             table does; so the quartet rule's change mixes fewer candidates with a different table.",
+            a.divisors[last],
+            t.same,
+            t.learned,
+            t.percent_pairs()
+        );
+    }
     if last > 0 {
         let mut ranked: Vec<(usize, f64)> =
             RULES.iter().map(|m| a.method(m)).map(|m| (m, a.cells[last][m][lve].point)).collect();
@@ -674,11 +766,40 @@ pub fn render_markdown(ctx: &ReportInputs, analyses: &[(usize, Analysis)]) -> St
          setting, so differences between cells are paired.\n",
         ctx.resamples, ctx.held_out.0, ctx.seed
     );
-    let _ = writeln!(s, "| corpus | training utterances | frames | triphones in the model |");
-    let _ = writeln!(s, "|---|---:|---:|---:|");
+    let _ = writeln!(
+        s,
+        "Every model is built from its subset alone, as `triseme build` does: the PCA bases, the LLE, the \
+         star and the viseme table are re-learned along with the triphone database. The last column shows \
+         how much of the viseme table survives the reduction: the phonemes whose quartet the model learned \
+         from its own samples, how many of those have the full model's quartet, and over every ordered pair \
+         of phonemes learned by both models, how often the quartet inclusion rule (may the candidate stand \
+         in for the desired phoneme?) gives the same answer with both tables.\n"
+    );
+    let _ = writeln!(
+        s,
+        "| corpus | training utterances | frames | triphones in the model | learned quartets as in the full \
+         model | substitution pairs judged as in the full model |"
+    );
+    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|");
     for z in &ctx.sizes {
         let tri = z.triphones.map_or_else(|| "?".to_owned(), |t| t.to_string());
-        let _ = writeln!(s, "| {} | {} | {} | {} |", fraction(z.divisor), z.utterances, z.frames, tri);
+        let (q, pairs) = z.quartets.map_or_else(
+            || ("?".to_owned(), "?".to_owned()),
+            |t| {
+                (
+                    format!("{} of {}", t.same, t.learned),
+                    format!("{} of {} ({:.0} %)", t.pairs_same, t.pairs, t.percent_pairs()),
+                )
+            },
+        );
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {q} | {pairs} |",
+            fraction(z.divisor),
+            z.utterances,
+            z.frames,
+            tri
+        );
     }
     let _ = writeln!(
         s,
@@ -1079,6 +1200,7 @@ pub fn run(mut args: Args) -> Result<ExitCode> {
     let triseme = bench::build_cli(&root)?;
     let mut commands = vec!["cargo build --release -p triseme-cli".to_owned()];
     let mut sizes = Vec::new();
+    let mut full_table = None;
     for &d in &DIVISORS {
         let kept = subset(&train, d);
         ensure!(kept.len() >= 2, "1/{d} of {} training utterances leaves {}", train.len(), kept.len());
@@ -1110,11 +1232,20 @@ pub fn run(mut args: Args) -> Result<ExitCode> {
                 &log,
             )?
         };
+        let table =
+            Command::new(&triseme).arg("table1").arg(&model).output().ok().filter(|o| o.status.success());
+        let table =
+            table.map(|o| parse_table1(&String::from_utf8_lossy(&o.stdout))).filter(|t| !t.is_empty());
+        if d == 1 {
+            full_table = table.clone();
+        }
+        let quartets = table.as_ref().zip(full_table.as_ref()).map(|(t, f)| quartet_agreement(f, t));
         sizes.push(Size {
             divisor: d,
             utterances: kept.len(),
             frames: frames_of(&kept),
             triphones: triphones_from_build_log(&text),
+            quartets,
         });
     }
     let rules = RULES.join(",");
@@ -1288,11 +1419,19 @@ mod tests {
         // quartet degraded more on LVE: the paragraph says so without claiming support.
         let sizes: Vec<Size> = DIVISORS
             .iter()
-            .map(|&d| Size { divisor: d, utterances: 400 / d, frames: 30000 / d, triphones: None })
+            .map(|&d| Size {
+                divisor: d,
+                utterances: 400 / d,
+                frames: 30000 / d,
+                triphones: None,
+                quartets: Some(TableAgreement { learned: 34, same: 34 / d, pairs: 100, pairs_same: 90 }),
+            })
             .collect();
         let text = findings(&a, &sizes, 1);
-        assert!(text.contains("pca rule degraded less than quartet"), "{text}");
-        assert!(text.contains("do not support the paper's claim"), "{text}");
+        assert!(text.contains("The pca rule fared better than quartet"), "{text}");
+        assert!(text.contains("go against the paper's claim"), "{text}");
+        assert!(text.contains("at 1/8 4 of its 34 learned quartets equal the full model's"), "{text}");
+        assert!(text.contains("judges 90 % of the phoneme pairs"), "{text}");
         let same = findings(&analysis(&[0.0, 0.0, 0.0, 0.0]), &sizes, 24);
         assert!(same.contains("neither supports nor refutes"), "{same}");
     }
@@ -1310,7 +1449,13 @@ mod tests {
         let a = analysis(&[0.0, 0.1, 0.2, 0.3]);
         let sizes: Vec<Size> = DIVISORS
             .iter()
-            .map(|&d| Size { divisor: d, utterances: 400 / d, frames: 30000 / d, triphones: Some(9000 / d) })
+            .map(|&d| Size {
+                divisor: d,
+                utterances: 400 / d,
+                frames: 30000 / d,
+                triphones: Some(9000 / d),
+                quartets: None,
+            })
             .collect();
         let ctx = ReportInputs {
             grid: "../shared/data/grid-s1".into(),
@@ -1350,6 +1495,16 @@ mod tests {
         let log = "built m.tsm from 400 utterances\n  star: axis populations [1, 2], 0 dropped branch(es); 39 phonemes learned, 9433 triphones\n";
         assert_eq!(triphones_from_build_log(log), Some(9433));
         assert_eq!(triphones_from_build_log("nothing"), None);
+        let full = parse_table1("0000  AA, IY, Q†\n0001  IH, M\n(† no samples in the corpus)\n");
+        assert_eq!(full["Q"], ("0000".to_owned(), false));
+        assert_eq!(full["M"], ("0001".to_owned(), true));
+        let other = parse_table1("0000  AA, M, Q\n0002  IH\n");
+        // AA, M, Q and IH learned; only AA keeps its quartet (Q was a fallback in the full model).
+        // Pairs over AA, M, IH (learned by both): full AA 0000, IH 0001, M 0001; other AA 0000,
+        // M 0000, IH 0002. Candidate ⊂ desired per ordered pair, full vs other:
+        // (AA←IH) F/F, (AA←M) F/T, (IH←AA) T/T, (IH←M) T/T, (M←AA) T/T, (M←IH) T/F → 4 of 6.
+        let t = quartet_agreement(&full, &other);
+        assert_eq!(t, TableAgreement { learned: 4, same: 1, pairs: 6, pairs_same: 4 });
         assert_eq!(relative_path(Path::new("/w/main"), Path::new("/w/shared/grid")), "../shared/grid");
         assert_eq!(relative_path(Path::new("/w/main/docs"), Path::new("/w/main/docs/a.svg")), "a.svg");
     }
