@@ -4,11 +4,13 @@
 //! The paper halves its corpus three times and judges by eye that LLE-based (quartet)
 //! substitution degrades more gracefully than PCA-based. Here: models are built from the 400
 //! training utterances of the GRID development set (the last 100 manifest rows are held out, as
-//! everywhere in the project) and from every 2nd, 4th and 8th of them in name order (200, 100,
-//! 50); each model resynthesises the same 100 held-out utterances under every rule with
-//! `triseme eval --json`; and the per-utterance numbers are bootstrapped here (utterances
-//! resampled with replacement, the same draws for every model and rule, so the comparisons are
-//! paired) into 95 % percentile intervals.
+//! everywhere in the project) and from halves, quarters and eighths of them — the training
+//! utterances in name order split by position modulo 2, 4 and 8, every part a model of its own
+//! (2 × 200, 4 × 100, 8 × 50 utterances, disjoint), so a reduced size's value is the mean over
+//! its parts rather than one subset's luck. Each model resynthesises the same 100 held-out
+//! utterances under every rule with `triseme eval --json`, and the per-utterance numbers are
+//! bootstrapped here (utterances resampled with replacement, the same draws for every model and
+//! rule, so the comparisons are paired) into 95 % percentile intervals.
 //!
 //! The models and evaluations are produced by the release `triseme` binary as subprocesses:
 //! xtask links nothing that pulls in faer. Everything after the evaluations — the bootstrap,
@@ -32,13 +34,15 @@ use crate::workspace_root;
 /// Usage text.
 pub const USAGE: &str = "\
 cargo xtask experiment reduction [--grid DIR] [--average LIST] [--resamples N] [--seed S]
-                                 [--held-out N] [--work DIR] [--out PATH] [--svg PATH] [--reuse]
+                                 [--held-out N] [--work DIR] [--out PATH] [--svg PATH]
+                                 [--first-subset-only] [--reuse]
 
 The paper's corpus-reduction experiment (its section 7) with numbers: builds models from the
-GRID training utterances (all manifest rows but the last N) and from every 2nd, 4th and 8th
-of them in name order, evaluates each on the held-out N with every substitution rule
-(`triseme eval --json`, release build), bootstraps 95 % intervals over utterances, and writes
-the tables, a generated summary and an SVG plot.
+GRID training utterances (all manifest rows but the last N) and from each half, quarter and
+eighth of them (name order, position modulo 2, 4, 8: 15 models), evaluates each on the
+held-out N with every substitution rule (`triseme eval --json`, release build), bootstraps
+95 % intervals over utterances, and writes the tables, a generated summary and an SVG plot.
+About a minute on 2 cores once the release binary is built.
 
   --grid DIR       the GRID corpus (default $TRISEME_GRID_DIR, else ../shared/data/grid-s1)
   --average LIST   values of `triseme eval --average`, one table each (default 24,1: the
@@ -49,6 +53,7 @@ the tables, a generated summary and an SVG plot.
   --work DIR       models, lists, logs and JSON reports (default <target>/xtask-experiment)
   --out PATH       the report (default docs/results.md)
   --svg PATH       the plot (default docs/results-reduction.svg, linked from the report)
+  --first-subset-only  one model per size (every 2nd, 4th, 8th utterance from the first)
   --reuse          keep models and reports already in the work directory (same options)";
 
 /// Corpus divisors: the full training corpus, then 1/2, 1/4, 1/8 of it.
@@ -300,13 +305,20 @@ pub fn draws(n: usize, resamples: usize, seed: u64) -> Vec<Vec<u32>> {
 pub struct Analysis {
     /// Corpus divisors, in the order of the evaluations given.
     pub divisors: Vec<usize>,
+    /// Models (disjoint subsets) evaluated per size.
+    pub models: Vec<usize>,
     /// Methods: the rules, then the baselines.
     pub methods: Vec<String>,
     /// Held-out utterances.
     pub utterances: usize,
-    /// `[size][method][metric]`.
+    /// `[size][method][metric]`: the mean over the size's models, with its interval.
     pub cells: Vec<Vec<[Interval; 4]>>,
-    /// The report's pooled correlation (over all frames), `[size][method]`.
+    /// `[size][method][metric]`: the lowest and highest point value among the size's models.
+    pub spread: Vec<Vec<[(f64, f64); 4]>>,
+    /// `[size][method][model]`: each model's point value of LVE (for the plot).
+    pub model_lve: Vec<Vec<Vec<f64>>>,
+    /// The reports' pooled correlation (over all frames), mean over the size's models,
+    /// `[size][method]`.
     pub pooled_opening: Vec<Vec<Option<f64>>>,
     /// Change from the full corpus (size 0), `[size][method][metric]`: value − full value.
     pub change: Vec<Vec<[Interval; 4]>>,
@@ -323,75 +335,125 @@ impl Analysis {
     }
 }
 
-/// Bootstraps `evals` (one per corpus size, `divisors[i]` for `evals[i]`, the full corpus
-/// first). Every evaluation must cover the same utterances in the same order, with all four
-/// rules and both baselines; the same draws apply to all of them.
-pub fn analyse(evals: &[Eval], divisors: &[usize], resamples: usize, seed: u64) -> Result<Analysis> {
-    ensure!(!evals.is_empty() && evals.len() == divisors.len(), "one evaluation per corpus size");
-    ensure!(divisors[0] == 1, "the first evaluation must be the full corpus");
-    let names = &evals[0].names;
+fn mean(values: impl IntoIterator<Item = f64>) -> f64 {
+    let (mut sum, mut n) = (0.0, 0usize);
+    for v in values {
+        sum += v;
+        n += 1;
+    }
+    if n == 0 { f64::NAN } else { sum / n as f64 }
+}
+
+/// Bootstraps `evals`: per corpus size (`divisors[i]` for `evals[i]`, the full corpus first)
+/// the evaluations of its models, one per disjoint subset. A size's value is the mean over its
+/// models. Every evaluation must cover the same utterances in the same order, with all four
+/// rules and both baselines; the same draws apply to all of them, so differences are paired.
+pub fn analyse(evals: &[Vec<Eval>], divisors: &[usize], resamples: usize, seed: u64) -> Result<Analysis> {
+    ensure!(!evals.is_empty() && evals.len() == divisors.len(), "one list of evaluations per corpus size");
+    ensure!(divisors[0] == 1, "the first evaluations must be the full corpus");
+    ensure!(evals.iter().all(|e| !e.is_empty()), "every corpus size needs an evaluation");
+    let names = &evals[0][0].names;
     let methods: Vec<String> = RULES.iter().chain(&BASELINES).map(|s| (*s).to_owned()).collect();
-    for (e, d) in evals.iter().zip(divisors) {
-        if &e.names != names {
-            let i =
-                e.names.iter().zip(names).position(|(a, b)| a != b).unwrap_or(e.names.len().min(names.len()));
-            bail!(
-                "the 1/{d} evaluation covers other utterances than the full one ({} vs {}, first difference at {i})",
-                e.names.len(),
-                names.len()
-            );
-        }
-        for m in &methods {
-            ensure!(e.methods.contains_key(m), "the 1/{d} evaluation has no method {m:?}");
+    for (es, d) in evals.iter().zip(divisors) {
+        for (o, e) in es.iter().enumerate() {
+            if &e.names != names {
+                let i = e
+                    .names
+                    .iter()
+                    .zip(names)
+                    .position(|(a, b)| a != b)
+                    .unwrap_or(e.names.len().min(names.len()));
+                bail!(
+                    "the evaluation of 1/{d} model {o} covers other utterances than the full one ({} vs {}, \
+                     first difference at {i})",
+                    e.names.len(),
+                    names.len()
+                );
+            }
+            for m in &methods {
+                ensure!(e.methods.contains_key(m), "the evaluation of 1/{d} model {o} has no method {m:?}");
+            }
+            for (m, pooled) in methods.iter().filter_map(|m| e.pooled.get(m).map(|p| (m, p))) {
+                for k in [Metric::Lve, Metric::Lip, Metric::Lower] {
+                    if let Some(v) = pooled[k.index()] {
+                        let ours = statistic(&e.methods[m], &vec![1; names.len()], k);
+                        ensure!(
+                            (ours - v).abs() <= 1e-9 * v.abs().max(1.0),
+                            "1/{d} model {o}, {m} {}: the frame-weighted mean {ours} differs from the report's \
+                             pooled {v}",
+                            k.key()
+                        );
+                    }
+                }
+            }
         }
     }
     let n = names.len();
     let all = vec![1u32; n];
     let draws = draws(n, resamples, seed);
-    // samples[size][method][metric][draw]
+    // per_model[size][model][method][metric] on the original sample.
+    let per_model: Vec<Vec<Vec<[f64; 4]>>> = evals
+        .iter()
+        .map(|es| {
+            es.iter()
+                .map(|e| {
+                    methods.iter().map(|m| Metric::ALL.map(|k| statistic(&e.methods[m], &all, k))).collect()
+                })
+                .collect()
+        })
+        .collect();
+    let points: Vec<Vec<[f64; 4]>> = per_model
+        .iter()
+        .map(|models| {
+            (0..methods.len())
+                .map(|m| Metric::ALL.map(|k| mean(models.iter().map(|x| x[m][k.index()]))))
+                .collect()
+        })
+        .collect();
+    // samples[size][method][metric][draw]: the mean over the size's models under each draw.
     let samples: Vec<Vec<Vec<Vec<f64>>>> = evals
         .iter()
-        .map(|e| {
+        .map(|es| {
             methods
                 .iter()
                 .map(|m| {
-                    let rows = &e.methods[m];
                     Metric::ALL
                         .iter()
-                        .map(|&k| draws.iter().map(|c| statistic(rows, c, k)).collect())
+                        .map(|&k| {
+                            draws
+                                .iter()
+                                .map(|c| mean(es.iter().map(|e| statistic(&e.methods[m], c, k))))
+                                .collect()
+                        })
                         .collect()
                 })
                 .collect()
         })
         .collect();
-    let points: Vec<Vec<[f64; 4]>> = evals
+    let spread = per_model
         .iter()
-        .map(|e| methods.iter().map(|m| Metric::ALL.map(|k| statistic(&e.methods[m], &all, k))).collect())
+        .map(|models| {
+            (0..methods.len())
+                .map(|m| Metric::ALL.map(|k| min_max(models.iter().map(|x| x[m][k.index()]))))
+                .collect()
+        })
         .collect();
-    for (e, (p, d)) in evals.iter().zip(points.iter().zip(divisors)) {
-        for (mi, m) in methods.iter().enumerate() {
-            let Some(pooled) = e.pooled.get(m) else { continue };
-            for k in [Metric::Lve, Metric::Lip, Metric::Lower] {
-                if let Some(v) = pooled[k.index()] {
-                    let ours = p[mi][k.index()];
-                    ensure!(
-                        (ours - v).abs() <= 1e-9 * v.abs().max(1.0),
-                        "1/{d} {m} {}: the frame-weighted mean {ours} differs from the report's pooled {v}",
-                        k.key()
-                    );
-                }
-            }
-        }
-    }
+    let model_lve = per_model
+        .iter()
+        .map(|models| {
+            (0..methods.len()).map(|m| models.iter().map(|x| x[m][Metric::Lve.index()]).collect()).collect()
+        })
+        .collect();
     let sub = |a: &[f64], b: &[f64]| -> Vec<f64> { a.iter().zip(b).map(|(x, y)| x - y).collect() };
-    let cells = (0..evals.len())
+    let sizes = evals.len();
+    let cells = (0..sizes)
         .map(|s| {
             (0..methods.len())
                 .map(|m| Metric::ALL.map(|k| interval(points[s][m][k.index()], &samples[s][m][k.index()])))
                 .collect()
         })
         .collect();
-    let change = (0..evals.len())
+    let change = (0..sizes)
         .map(|s| {
             (0..methods.len())
                 .map(|m| {
@@ -408,7 +470,7 @@ pub fn analyse(evals: &[Eval], divisors: &[usize], resamples: usize, seed: u64) 
         .collect();
     let (q, p) = (0, 1);
     let gap_samples = |s: usize, i: usize| sub(&samples[s][q][i], &samples[s][p][i]);
-    let gap = (0..evals.len())
+    let gap = (0..sizes)
         .map(|s| {
             Metric::ALL.map(|k| {
                 let i = k.index();
@@ -416,7 +478,7 @@ pub fn analyse(evals: &[Eval], divisors: &[usize], resamples: usize, seed: u64) 
             })
         })
         .collect();
-    let extra = (0..evals.len())
+    let extra = (0..sizes)
         .map(|s| {
             Metric::ALL.map(|k| {
                 let i = k.index();
@@ -427,13 +489,25 @@ pub fn analyse(evals: &[Eval], divisors: &[usize], resamples: usize, seed: u64) 
         .collect();
     let pooled_opening = evals
         .iter()
-        .map(|e| methods.iter().map(|m| e.pooled.get(m).and_then(|v| v[Metric::Opening.index()])).collect())
+        .map(|es| {
+            methods
+                .iter()
+                .map(|m| {
+                    let v: Option<Vec<f64>> =
+                        es.iter().map(|e| e.pooled.get(m).and_then(|v| v[Metric::Opening.index()])).collect();
+                    v.map(mean)
+                })
+                .collect()
+        })
         .collect();
     Ok(Analysis {
         divisors: divisors.to_vec(),
+        models: evals.iter().map(Vec::len).collect(),
         methods,
         utterances: n,
         cells,
+        spread,
+        model_lve,
         pooled_opening,
         change,
         gap,
@@ -441,17 +515,22 @@ pub fn analyse(evals: &[Eval], divisors: &[usize], resamples: usize, seed: u64) 
     })
 }
 
-/// The training utterances kept at divisor `d`: every `d`-th of `train` (in its order, which
-/// is name order), starting with the first.
-pub fn subset(train: &[String], d: usize) -> Vec<String> {
-    train.iter().step_by(d.max(1)).cloned().collect()
+fn min_max(values: impl IntoIterator<Item = f64>) -> (f64, f64) {
+    values.into_iter().filter(|v| !v.is_nan()).fold((f64::NAN, f64::NAN), |(lo, hi), v| {
+        (if lo.is_nan() { v } else { lo.min(v) }, if hi.is_nan() { v } else { hi.max(v) })
+    })
 }
 
-/// One corpus size of the experiment.
+/// The training utterances of subset `offset` at divisor `d`: every `d`-th of `train` (in its
+/// order, which is name order), starting with the `offset`-th. Offsets `0..d` partition
+/// `train` into `d` disjoint subsets.
+pub fn subset(train: &[String], d: usize, offset: usize) -> Vec<String> {
+    train.iter().skip(offset).step_by(d.max(1)).cloned().collect()
+}
+
+/// One model of the experiment: a subset of the training corpus.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Size {
-    /// 1, 2, 4 or 8.
-    pub divisor: usize,
+pub struct Model {
     /// Training utterances.
     pub utterances: usize,
     /// Their frames (from the manifest).
@@ -461,6 +540,29 @@ pub struct Size {
     /// How this model's viseme table compares with the full-corpus model's (`None` when
     /// `triseme table1` could not be read).
     pub quartets: Option<TableAgreement>,
+}
+
+/// One corpus size of the experiment and its models.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Size {
+    /// 1, 2, 4 or 8.
+    pub divisor: usize,
+    /// One per disjoint subset evaluated (offset 0 first).
+    pub models: Vec<Model>,
+}
+
+impl Size {
+    /// Training utterances per model: `n`, or `lo–hi` when the subsets differ.
+    pub fn utterances(&self) -> String {
+        let (lo, hi) = min_max(self.models.iter().map(|m| m.utterances as f64));
+        if lo == hi { format!("{lo:.0}") } else { format!("{lo:.0}–{hi:.0}") }
+    }
+
+    /// Mean of `f` over the models that have it.
+    fn mean_of(&self, f: impl Fn(&Model) -> Option<f64>) -> Option<f64> {
+        let v: Vec<f64> = self.models.iter().filter_map(f).collect();
+        (!v.is_empty()).then(|| mean(v))
+    }
 }
 
 /// A model's viseme table from `triseme table1` (lines `QQQQ  P, P†, …`): phoneme → (quartet,
@@ -568,6 +670,12 @@ fn digits(metric: Metric) -> usize {
     }
 }
 
+fn models_phrase(n: usize) -> String {
+    const WORDS: [&str; 9] = ["no", "one", "two", "three", "four", "five", "six", "seven", "eight"];
+    let count = WORDS.get(n).map_or_else(|| n.to_string(), |w| (*w).to_owned());
+    if n == 1 { "one model".to_owned() } else { format!("{count} disjoint models") }
+}
+
 /// `point [lo, hi]`.
 pub fn show(iv: &Interval, digits: usize) -> String {
     if iv.point.is_nan() {
@@ -611,7 +719,7 @@ pub fn findings(a: &Analysis, sizes: &[Size], average: usize) -> String {
         s,
         "{mode} and the full training corpus ({} utterances), LVE is {} px² for quartet and {} px² for \
          pca (paired difference quartet − pca {}). ",
-        sizes[0].utterances,
+        sizes[0].utterances(),
         show(&a.cells[0][q][lve], 3),
         show(&a.cells[0][p][lve], 3),
         show_signed(&a.gap[0][lve], 3),
@@ -619,15 +727,29 @@ pub fn findings(a: &Analysis, sizes: &[Size], average: usize) -> String {
     if last > 0 {
         let _ = write!(
             s,
-            "At 1/{} of the corpus ({} utterances) LVE has changed by {} px² for quartet and by {} px² \
-             for pca, and the opening correlation r̄ by {} and {}. ",
+            "At 1/{} of the corpus ({}, {} utterances each, values averaged over them) LVE has changed by \
+             {} px² for quartet and by {} px² for pca, and the opening correlation r̄ by {} and {}. ",
             a.divisors[last],
-            sizes[last].utterances,
+            models_phrase(a.models[last]),
+            sizes[last].utterances(),
             show_signed(&a.change[last][q][lve], 3),
             show_signed(&a.change[last][p][lve], 3),
             show_signed(&a.change[last][q][r], 3),
             show_signed(&a.change[last][p][r], 3),
         );
+        if a.models[last] > 1 {
+            let (ql, qh) = a.spread[last][q][lve];
+            let (pl, ph) = a.spread[last][p][lve];
+            let _ = write!(
+                s,
+                "Between those models LVE ranges over {}–{} px² for quartet and {}–{} px² for pca (the intervals \
+                 below cover the held-out sampling only, with the models fixed). ",
+                num(ql, 3),
+                num(qh, 3),
+                num(pl, 3),
+                num(ph, 3)
+            );
+        }
     }
     // Who degraded less, size by size, on LVE (lower is better) and r̄ (higher is better).
     let (mut for_q, mut for_p) = (Vec::new(), Vec::new());
@@ -648,6 +770,18 @@ pub fn findings(a: &Analysis, sizes: &[Size], average: usize) -> String {
             for_p.push(tag("r̄", e_r));
         }
     }
+    let total = 2 * (a.divisors.len() - 1);
+    let strength = |n: usize, side: &str| {
+        if n >= 2 {
+            format!("on these metrics the data {side}")
+        } else {
+            format!(
+                "that is one of the {total} size × metric comparisons, and one interval excluding zero among \
+                 {total} can arise by chance: weak evidence, which on its own only leans {}",
+                if side.starts_with("support") { "towards the claim" } else { "against the claim" }
+            )
+        }
+    };
     let verdict = match (for_q.is_empty(), for_p.is_empty()) {
         (true, true) => {
             "At every reduction the 95 % interval of the difference between the two rules' changes \
@@ -659,14 +793,16 @@ pub fn findings(a: &Analysis, sizes: &[Size], average: usize) -> String {
         (false, true) => format!(
             "The quartet rule fared better than pca under reduction (its change from the full corpus was the \
              more favourable one, with the interval of the difference excluding zero) for {}, and at no size \
-             measurably worse: on these metrics the data support the paper's claim.",
-            join_words(&for_q)
+             measurably worse: {}.",
+            join_words(&for_q),
+            strength(for_q.len(), "support the paper's claim")
         ),
         (true, false) => format!(
             "The pca rule fared better than quartet under reduction (its change from the full corpus was the \
              more favourable one, with the interval of the difference excluding zero) for {}, and at no size \
-             measurably worse: on these metrics the data go against the paper's claim.",
-            join_words(&for_p)
+             measurably worse: {}.",
+            join_words(&for_p),
+            strength(for_p.len(), "go against the paper's claim")
         ),
         (false, false) => format!(
             "The evidence is mixed: quartet fared measurably better under reduction for {}, pca for {}.",
@@ -684,16 +820,17 @@ pub fn findings(a: &Analysis, sizes: &[Size], average: usize) -> String {
             a.divisors[last]
         );
     }
-    if let Some(t) = sizes.get(last).and_then(|z| z.quartets).filter(|_| last > 0) {
+    let same = sizes.get(last).and_then(|z| z.mean_of(|m| m.quartets.map(|t| t.same as f64)));
+    let learned = sizes.get(last).and_then(|z| z.mean_of(|m| m.quartets.map(|t| t.learned as f64)));
+    let pairs = sizes.get(last).and_then(|z| z.mean_of(|m| m.quartets.map(|t| t.percent_pairs())));
+    if let (Some(same), Some(learned), Some(pairs), true) = (same, learned, pairs, last > 0) {
         let _ = write!(
             s,
-            " Each reduced model re-learns its viseme table too: at 1/{} {} of its {} learned quartets equal \
-             the full model's, and the inclusion rule judges {:.0} % of the phoneme pairs as the full model's \
-             table does; so the quartet rule's change mixes fewer candidates with a different table.",
-            a.divisors[last],
-            t.same,
-            t.learned,
-            t.percent_pairs()
+            " Each reduced model re-learns its viseme table too: at 1/{} on average {same:.1} of its \
+             {learned:.0} learned quartets equal the full model's, and the inclusion rule judges {pairs:.0} % \
+             of the phoneme pairs as the full model's table does; so the quartet rule's change mixes fewer \
+             candidates with a different table.",
+            a.divisors[last]
         );
     }
     if last > 0 {
@@ -739,12 +876,24 @@ pub fn render_markdown(ctx: &ReportInputs, analyses: &[(usize, Analysis)]) -> St
         s,
         "- Corpus: `{}` ({} manifest rows). The last {} rows of `manifest.tsv` ({} frames) are the \
          held-out set, as everywhere in the project; models are built from the other {}.",
-        ctx.grid, ctx.manifest_rows, ctx.held_out.0, ctx.held_out.1, ctx.sizes[0].utterances
+        ctx.grid,
+        ctx.manifest_rows,
+        ctx.held_out.0,
+        ctx.held_out.1,
+        ctx.sizes[0].utterances()
     );
+    let all_subsets = ctx.sizes.iter().all(|z| z.models.len() == z.divisor);
     let _ = writeln!(
         s,
-        "- Reduced corpora: every 2nd, 4th and 8th training utterance in name order, starting with the \
-         first (deterministic; the paper halves its corpus three times)."
+        "- Reduced corpora: the training utterances in name order, split by position modulo 2, 4 and 8 \
+         (deterministic; the paper halves its corpus three times). {}",
+        if all_subsets {
+            "Every part is a model of its own (2 models of 200 utterances, 4 of 100, 8 of 50, disjoint), and \
+             a reduced size's value is the mean over its models, so no single lucky or unlucky subset decides \
+             it."
+        } else {
+            "Only the first part at each size is built (every 2nd, 4th, 8th utterance, starting with the first)."
+        }
     );
     let _ = writeln!(
         s,
@@ -763,42 +912,46 @@ pub fn render_markdown(ctx: &ReportInputs, analyses: &[(usize, Analysis)]) -> St
         s,
         "- Intervals: 95 % bootstrap percentile intervals, {} resamples of the {} held-out utterances \
          (with replacement, ChaCha8 seed {}). The same draws are used for every model, rule and \
-         setting, so differences between cells are paired.\n",
+         setting, so differences between cells are paired. They cover the sampling of held-out \
+         utterances with the models fixed; how much the choice of training subset moves a cell is the \
+         separate \"LVE across models\" column.\n",
         ctx.resamples, ctx.held_out.0, ctx.seed
     );
     let _ = writeln!(
         s,
         "Every model is built from its subset alone, as `triseme build` does: the PCA bases, the LLE, the \
-         star and the viseme table are re-learned along with the triphone database. The last column shows \
-         how much of the viseme table survives the reduction: the phonemes whose quartet the model learned \
-         from its own samples, how many of those have the full model's quartet, and over every ordered pair \
-         of phonemes learned by both models, how often the quartet inclusion rule (may the candidate stand \
-         in for the desired phoneme?) gives the same answer with both tables.\n"
+         star and the viseme table are re-learned along with the triphone database. The last two columns \
+         show how much of the viseme table survives the reduction (means over the size's models): of the \
+         phonemes whose quartet a model learned from its own samples, how many have the full model's \
+         quartet; and over every ordered pair of phonemes learned by both models, how often the quartet \
+         inclusion rule (may the candidate stand in for the desired phoneme?) gives the same answer with \
+         both tables.\n"
     );
     let _ = writeln!(
         s,
-        "| corpus | training utterances | frames | triphones in the model | learned quartets as in the full \
-         model | substitution pairs judged as in the full model |"
+        "| corpus | models | training utterances each | frames each (mean) | triphones per model (mean) | \
+         learned quartets as in the full model | substitution pairs judged as in the full model |"
     );
-    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|");
+    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|");
     for z in &ctx.sizes {
-        let tri = z.triphones.map_or_else(|| "?".to_owned(), |t| t.to_string());
-        let (q, pairs) = z.quartets.map_or_else(
-            || ("?".to_owned(), "?".to_owned()),
-            |t| {
-                (
-                    format!("{} of {}", t.same, t.learned),
-                    format!("{} of {} ({:.0} %)", t.pairs_same, t.pairs, t.percent_pairs()),
-                )
-            },
-        );
+        let or_unknown = |v: Option<f64>, digits: usize| v.map_or_else(|| "?".to_owned(), |v| num(v, digits));
+        let frames = or_unknown(z.mean_of(|m| Some(m.frames as f64)), 0);
+        let tri = or_unknown(z.mean_of(|m| m.triphones.map(|t| t as f64)), 0);
+        let same = z.mean_of(|m| m.quartets.map(|t| t.same as f64));
+        let learned = z.mean_of(|m| m.quartets.map(|t| t.learned as f64));
+        let q = match (same, learned) {
+            (Some(a), Some(b)) => format!("{} of {}", num(a, 1), num(b, 0)),
+            _ => "?".to_owned(),
+        };
+        let pairs = z
+            .mean_of(|m| m.quartets.map(|t| t.percent_pairs()))
+            .map_or_else(|| "?".to_owned(), |v| format!("{v:.0} %"));
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {q} | {pairs} |",
+            "| {} | {} | {} | {frames} | {tri} | {q} | {pairs} |",
             fraction(z.divisor),
-            z.utterances,
-            z.frames,
-            tri
+            z.models.len(),
+            z.utterances()
         );
     }
     let _ = writeln!(
@@ -819,21 +972,30 @@ pub fn render_markdown(ctx: &ReportInputs, analyses: &[(usize, Analysis)]) -> St
         let _ = writeln!(s, "## {title}\n");
         let _ = writeln!(s, "### Findings\n");
         let _ = writeln!(s, "{}\n", findings(a, &ctx.sizes, *average));
-        let _ = writeln!(s, "### All cells (point [95 % interval])\n");
+        let _ = writeln!(
+            s,
+            "### All cells (point [95 % interval]; a reduced size's point is the mean over its models)\n"
+        );
         let _ = write!(s, "| corpus | method |");
         for m in Metric::ALL {
             let _ = write!(s, " {} |", m.label());
         }
-        let _ = writeln!(s, " pooled r |");
-        let _ = writeln!(s, "|---|---|---:|---:|---:|---:|---:|");
+        let _ = writeln!(s, " LVE across models | pooled r |");
+        let _ = writeln!(s, "|---|---|---:|---:|---:|---:|---:|---:|");
         for (si, d) in a.divisors.iter().enumerate() {
             for (mi, m) in a.methods.iter().enumerate() {
                 let _ = write!(s, "| {} | {m} |", fraction(*d));
                 for k in Metric::ALL {
                     let _ = write!(s, " {} |", show(&a.cells[si][mi][k.index()], digits(k)));
                 }
+                let (lo, hi) = a.spread[si][mi][Metric::Lve.index()];
+                let across = if a.models[si] > 1 {
+                    format!("{}–{}", num(lo, 3), num(hi, 3))
+                } else {
+                    "–".to_owned()
+                };
                 let pr = a.pooled_opening[si][mi].map_or_else(|| "n/a".to_owned(), |v| num(v, 3));
-                let _ = writeln!(s, " {pr} |");
+                let _ = writeln!(s, " {across} | {pr} |");
             }
         }
         let _ = writeln!(s, "\n### Degradation: quartet against pca\n");
@@ -873,9 +1035,10 @@ pub fn render_markdown(ctx: &ReportInputs, analyses: &[(usize, Analysis)]) -> St
     );
     let _ = writeln!(
         s,
-        "LVE (top) and r̄ (bottom) against the number of training utterances (log scale), one column per \
-         `--average` setting; bars are the 95 % intervals, the dashed line is the keyframe baseline (the \
-         mean face, far above, is left out of the plot)."
+        "LVE (top) and r̄ (bottom) against the number of training utterances per model (log scale), one \
+         column per `--average` setting; filled dots are a size's mean over its models with the 95 % \
+         interval as a bar, hollow dots (LVE only) the individual models of a reduced size, and the dashed \
+         line is the keyframe baseline (the mean face, far above, is left out of the plot)."
     );
     s
 }
@@ -910,10 +1073,11 @@ const COLOURS: [(&str, &str); 5] = [
 pub fn render_svg(analyses: &[(usize, Analysis)], sizes: &[Size]) -> String {
     let (pw, ph) = (420.0, 260.0);
     let (ml, mr, mt, mb) = (70.0, 20.0, 40.0, 50.0);
+    let legend_h = 30.0;
     let cols = analyses.len().max(1);
     let rows = [Metric::Lve, Metric::Opening];
     let width = cols as f64 * (pw + ml + mr);
-    let height = rows.len() as f64 * (ph + mt + mb) + 40.0;
+    let height = legend_h + rows.len() as f64 * (ph + mt + mb) + 10.0;
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -921,24 +1085,53 @@ pub fn render_svg(analyses: &[(usize, Analysis)], sizes: &[Size]) -> String {
          viewBox=\"0 0 {width:.0} {height:.0}\" font-family=\"DejaVu Sans, Arial, sans-serif\" font-size=\"12\">"
     );
     let _ = writeln!(s, "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>");
-    let xs: Vec<f64> = sizes.iter().map(|z| (z.utterances.max(1) as f64).log2()).collect();
+    // One legend for the figure, above the panels.
+    for (j, (name, colour)) in COLOURS.iter().enumerate() {
+        let lx = ml + j as f64 * 110.0;
+        let dashed = if *name == "keyframes" { " stroke-dasharray=\"5,4\"" } else { "" };
+        let _ = writeln!(
+            s,
+            "<line x1=\"{lx:.1}\" x2=\"{:.1}\" y1=\"16\" y2=\"16\" stroke=\"{colour}\" stroke-width=\"2\"{dashed}/>\
+             <text x=\"{:.1}\" y=\"20\">{}</text>",
+            lx + 18.0,
+            lx + 22.0,
+            xml_escape(name)
+        );
+    }
+    let _ = writeln!(
+        s,
+        "<circle cx=\"{:.1}\" cy=\"16\" r=\"2.6\" fill=\"none\" stroke=\"#555\"/><text x=\"{:.1}\" y=\"20\">one \
+         model (reduced sizes)</text>",
+        ml + COLOURS.len() as f64 * 110.0 + 6.0,
+        ml + COLOURS.len() as f64 * 110.0 + 14.0
+    );
+    let xs: Vec<f64> = sizes
+        .iter()
+        .map(|z| z.mean_of(|m| Some(m.utterances as f64)).unwrap_or(1.0).max(1.0).log2())
+        .collect();
     let (xmin, xmax) = xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
     let (xmin, xmax) = if xmax > xmin { (xmin - 0.3, xmax + 0.3) } else { (xmin - 1.0, xmax + 1.0) };
     for (c, (average, a)) in analyses.iter().enumerate() {
+        let series: Vec<usize> =
+            COLOURS.iter().filter_map(|(m, _)| a.methods.iter().position(|x| x == m)).collect();
+        let used = a.divisors.len().min(xs.len());
         for (r, metric) in rows.iter().enumerate() {
             let k = metric.index();
             let x0 = c as f64 * (pw + ml + mr) + ml;
-            let y0 = r as f64 * (ph + mt + mb) + mt;
-            let series: Vec<usize> =
-                COLOURS.iter().filter_map(|(m, _)| a.methods.iter().position(|x| x == m)).collect();
+            let y0 = legend_h + r as f64 * (ph + mt + mb) + mt;
             let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            let mut widen = |v: f64| {
+                if v.is_finite() {
+                    lo = lo.min(v);
+                    hi = hi.max(v);
+                }
+            };
             for &m in &series {
-                for cell in a.cells.iter().map(|row| &row[m][k]) {
-                    for v in [cell.lo, cell.hi, cell.point] {
-                        if v.is_finite() {
-                            lo = lo.min(v);
-                            hi = hi.max(v);
-                        }
+                for si in 0..used {
+                    let cell = &a.cells[si][m][k];
+                    [cell.lo, cell.hi, cell.point].into_iter().for_each(&mut widen);
+                    if *metric == Metric::Lve {
+                        a.model_lve[si][m].iter().copied().for_each(&mut widen);
                     }
                 }
             }
@@ -953,21 +1146,17 @@ pub fn render_svg(analyses: &[(usize, Analysis)], sizes: &[Size]) -> String {
                 s,
                 "<rect x=\"{x0:.1}\" y=\"{y0:.1}\" width=\"{pw:.1}\" height=\"{ph:.1}\" fill=\"none\" stroke=\"#999\"/>"
             );
-            let title = format!(
-                "{} — {}",
-                metric.label(),
-                if *average == 1 {
-                    "--average 1 (single path)".to_owned()
-                } else {
-                    format!("--average {average}")
-                }
-            );
+            let setting = if *average == 1 {
+                "--average 1 (single path)".to_owned()
+            } else {
+                format!("--average {average}")
+            };
             let _ = writeln!(
                 s,
                 "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\" font-size=\"14\">{}</text>",
                 x0 + pw / 2.0,
                 y0 - 12.0,
-                xml_escape(&title)
+                xml_escape(&format!("{} — {setting}", metric.label()))
             );
             for t in nice_ticks(lo, hi) {
                 let y = py(t);
@@ -988,12 +1177,12 @@ pub fn render_svg(analyses: &[(usize, Analysis)], sizes: &[Size]) -> String {
                     px(x),
                     y0 + ph + 18.0,
                     fraction(z.divisor),
-                    z.utterances
+                    z.utterances()
                 );
             }
             let _ = writeln!(
                 s,
-                "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">training utterances</text>",
+                "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">training utterances per model</text>",
                 x0 + pw / 2.0,
                 y0 + ph + 36.0
             );
@@ -1001,7 +1190,7 @@ pub fn render_svg(analyses: &[(usize, Analysis)], sizes: &[Size]) -> String {
                 let colour = COLOURS.iter().find(|(n, _)| *n == a.methods[m]).map_or("#000", |c| c.1);
                 let dx = (j as f64 - (series.len() as f64 - 1.0) / 2.0) * 5.0;
                 let dashed = if a.methods[m] == "keyframes" { " stroke-dasharray=\"5,4\"" } else { "" };
-                let pts: Vec<String> = (0..a.divisors.len().min(xs.len()))
+                let pts: Vec<String> = (0..used)
                     .filter(|&si| a.cells[si][m][k].point.is_finite())
                     .map(|si| format!("{:.1},{:.1}", px(xs[si]) + dx, py(a.cells[si][m][k].point)))
                     .collect();
@@ -1010,8 +1199,8 @@ pub fn render_svg(analyses: &[(usize, Analysis)], sizes: &[Size]) -> String {
                     "<polyline points=\"{}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"1.8\"{dashed}/>",
                     pts.join(" ")
                 );
-                for (row, &xv) in a.cells.iter().zip(&xs) {
-                    let cell = &row[m][k];
+                for (si, &xv) in xs.iter().enumerate().take(used) {
+                    let cell = &a.cells[si][m][k];
                     if !(cell.point.is_finite() && cell.lo.is_finite() && cell.hi.is_finite()) {
                         continue;
                     }
@@ -1024,20 +1213,17 @@ pub fn render_svg(analyses: &[(usize, Analysis)], sizes: &[Size]) -> String {
                         py(cell.hi),
                         py(cell.point)
                     );
-                }
-                if r == 0 {
-                    let lx = x0 + 10.0 + j as f64 * 80.0;
-                    let _ = writeln!(
-                        s,
-                        "<line x1=\"{lx:.1}\" x2=\"{:.1}\" y1=\"{:.1}\" y2=\"{:.1}\" stroke=\"{colour}\" \
-                         stroke-width=\"2\"{dashed}/><text x=\"{:.1}\" y=\"{:.1}\">{}</text>",
-                        lx + 16.0,
-                        y0 + 14.0,
-                        y0 + 14.0,
-                        lx + 20.0,
-                        y0 + 18.0,
-                        xml_escape(&a.methods[m])
-                    );
+                    if *metric == Metric::Lve && a.models[si] > 1 {
+                        for v in a.model_lve[si][m].iter().filter(|v| v.is_finite()) {
+                            let _ = writeln!(
+                                s,
+                                "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"2.2\" fill=\"none\" stroke=\"{colour}\" \
+                                 stroke-opacity=\"0.6\"/>",
+                                x + 2.5,
+                                py(*v)
+                            );
+                        }
+                    }
                 }
             }
         }
@@ -1064,6 +1250,7 @@ struct Options {
     out: PathBuf,
     svg: PathBuf,
     reuse: bool,
+    all_subsets: bool,
     invocation: String,
 }
 
@@ -1074,6 +1261,7 @@ fn parse_number<T: std::str::FromStr>(name: &str, v: &str) -> Result<T> {
 impl Options {
     fn parse(mut args: Args, root: &Path) -> Result<Options> {
         let reuse = args.flag("--reuse");
+        let first_only = args.flag("--first-subset-only");
         let cwd = std::env::current_dir().context("cannot determine the current directory")?;
         let at = |v: Option<String>, default: PathBuf| v.map_or(default, |p| cwd.join(p));
         let mut invocation = vec!["cargo xtask experiment reduction".to_owned()];
@@ -1129,7 +1317,13 @@ impl Options {
             out,
             svg,
             reuse,
-            invocation: invocation.join(" "),
+            all_subsets: !first_only,
+            invocation: {
+                if first_only {
+                    invocation.push("--first-subset-only".to_owned());
+                }
+                invocation.join(" ")
+            },
         })
     }
 }
@@ -1198,96 +1392,121 @@ pub fn run(mut args: Args) -> Result<ExitCode> {
 
     eprintln!("experiment: building the release triseme binary");
     let triseme = bench::build_cli(&root)?;
-    let mut commands = vec!["cargo build --release -p triseme-cli".to_owned()];
+    let offsets = |d: usize| if opts.all_subsets { 0..d } else { 0..1 };
+    let ids: Vec<String> =
+        DIVISORS.iter().flat_map(|&d| offsets(d).map(move |o| format!("1of{d}-{o}"))).collect();
+    let rules = RULES.join(",");
+    let averages: Vec<String> = opts.averages.iter().map(usize::to_string).collect();
+    let commands = vec![
+        "cargo build --release -p triseme-cli".to_owned(),
+        "# $WORK/heldout.txt: the last 100 manifest rows; $WORK/exclude-1of<d>-<o>.txt: the held-out"
+            .to_owned(),
+        "# utterances and every training utterance not in part <o> of <d> (name order, position mod <d>)"
+            .to_owned(),
+        format!("for id in {}; do", ids.join(" ")),
+        "  triseme build $GRID -o $WORK/model-$id.tsm --exclude $WORK/exclude-$id.txt".to_owned(),
+        "  triseme table1 $WORK/model-$id.tsm".to_owned(),
+        format!("  for k in {}; do", averages.join(" ")),
+        format!(
+            "    triseme eval $WORK/model-$id.tsm --corpus $GRID --only $WORK/heldout.txt --rules {rules} \
+             --average $k --json $WORK/eval-$id-avg$k.json -q"
+        ),
+        "  done".to_owned(),
+        "done".to_owned(),
+    ];
     let mut sizes = Vec::new();
     let mut full_table = None;
     for &d in &DIVISORS {
-        let kept = subset(&train, d);
-        ensure!(kept.len() >= 2, "1/{d} of {} training utterances leaves {}", train.len(), kept.len());
-        let mut exclude: Vec<String> =
-            held.iter().chain(train.iter().filter(|n| !kept.contains(n))).cloned().collect();
-        exclude.sort();
-        let list = work.join(format!("exclude-1of{d}.txt"));
-        write_list(&list, &exclude)?;
-        let model = work.join(format!("model-1of{d}.tsm"));
-        let log = work.join(format!("build-1of{d}.log"));
-        commands.push(format!(
-            "triseme build $GRID -o $WORK/model-1of{d}.tsm --exclude $WORK/exclude-1of{d}.txt   # {} utterances",
-            kept.len()
-        ));
-        let text = if opts.reuse && model.is_file() && log.is_file() {
-            eprintln!("experiment: reusing {}", model.display());
-            std::fs::read_to_string(&log).with_context(|| format!("cannot read {}", log.display()))?
-        } else {
-            eprintln!("experiment: building the 1/{d} model ({} utterances)", kept.len());
-            run_tool(
-                Command::new(&triseme)
-                    .arg("build")
-                    .arg(&opts.grid)
-                    .arg("-o")
-                    .arg(&model)
-                    .arg("--exclude")
-                    .arg(&list),
-                &format!("triseme build (1/{d})"),
-                &log,
-            )?
-        };
-        let table =
-            Command::new(&triseme).arg("table1").arg(&model).output().ok().filter(|o| o.status.success());
-        let table =
-            table.map(|o| parse_table1(&String::from_utf8_lossy(&o.stdout))).filter(|t| !t.is_empty());
-        if d == 1 {
-            full_table = table.clone();
+        let mut models = Vec::new();
+        for o in offsets(d) {
+            let kept = subset(&train, d, o);
+            ensure!(kept.len() >= 2, "1/{d} of {} training utterances leaves {}", train.len(), kept.len());
+            let mut exclude: Vec<String> =
+                held.iter().chain(train.iter().filter(|n| !kept.contains(n))).cloned().collect();
+            exclude.sort();
+            let id = format!("1of{d}-{o}");
+            let list = work.join(format!("exclude-{id}.txt"));
+            write_list(&list, &exclude)?;
+            let model = work.join(format!("model-{id}.tsm"));
+            let log = work.join(format!("build-{id}.log"));
+            let text = if opts.reuse && model.is_file() && log.is_file() {
+                eprintln!("experiment: reusing {}", model.display());
+                std::fs::read_to_string(&log).with_context(|| format!("cannot read {}", log.display()))?
+            } else {
+                eprintln!("experiment: building model {id} ({} utterances)", kept.len());
+                run_tool(
+                    Command::new(&triseme)
+                        .arg("build")
+                        .arg(&opts.grid)
+                        .arg("-o")
+                        .arg(&model)
+                        .arg("--exclude")
+                        .arg(&list),
+                    &format!("triseme build ({id})"),
+                    &log,
+                )?
+            };
+            let table =
+                Command::new(&triseme).arg("table1").arg(&model).output().ok().filter(|o| o.status.success());
+            let table =
+                table.map(|o| parse_table1(&String::from_utf8_lossy(&o.stdout))).filter(|t| !t.is_empty());
+            if d == 1 {
+                full_table = table.clone();
+            }
+            let quartets = table.as_ref().zip(full_table.as_ref()).map(|(t, f)| quartet_agreement(f, t));
+            models.push(Model {
+                utterances: kept.len(),
+                frames: frames_of(&kept),
+                triphones: triphones_from_build_log(&text),
+                quartets,
+            });
         }
-        let quartets = table.as_ref().zip(full_table.as_ref()).map(|(t, f)| quartet_agreement(f, t));
-        sizes.push(Size {
-            divisor: d,
-            utterances: kept.len(),
-            frames: frames_of(&kept),
-            triphones: triphones_from_build_log(&text),
-            quartets,
-        });
+        sizes.push(Size { divisor: d, models });
     }
-    let rules = RULES.join(",");
+    let mut expected = held.clone();
+    expected.sort();
     let mut analyses = Vec::new();
     for &k in &opts.averages {
         let mut evals = Vec::new();
         for &d in &DIVISORS {
-            let json = work.join(format!("eval-1of{d}-avg{k}.json"));
-            commands.push(format!(
-                "triseme eval $WORK/model-1of{d}.tsm --corpus $GRID --only $WORK/heldout.txt --rules {rules} \
-                 --average {k} --json $WORK/eval-1of{d}-avg{k}.json -q"
-            ));
-            if !(opts.reuse && json.is_file()) {
-                eprintln!("experiment: evaluating the 1/{d} model with --average {k}");
-                run_tool(
-                    Command::new(&triseme)
-                        .arg("eval")
-                        .arg(work.join(format!("model-1of{d}.tsm")))
-                        .arg("--corpus")
-                        .arg(&opts.grid)
-                        .arg("--only")
-                        .arg(&held_list)
-                        .arg("--rules")
-                        .arg(&rules)
-                        .arg("--average")
-                        .arg(k.to_string())
-                        .arg("--json")
-                        .arg(&json)
-                        .arg("-q"),
-                    &format!("triseme eval (1/{d}, --average {k})"),
-                    &work.join(format!("eval-1of{d}-avg{k}.log")),
-                )?;
+            let mut per_size = Vec::new();
+            for o in offsets(d) {
+                let id = format!("1of{d}-{o}");
+                let json = work.join(format!("eval-{id}-avg{k}.json"));
+                if !(opts.reuse && json.is_file()) {
+                    eprintln!("experiment: evaluating model {id} with --average {k}");
+                    run_tool(
+                        Command::new(&triseme)
+                            .arg("eval")
+                            .arg(work.join(format!("model-{id}.tsm")))
+                            .arg("--corpus")
+                            .arg(&opts.grid)
+                            .arg("--only")
+                            .arg(&held_list)
+                            .arg("--rules")
+                            .arg(&rules)
+                            .arg("--average")
+                            .arg(k.to_string())
+                            .arg("--json")
+                            .arg(&json)
+                            .arg("-q"),
+                        &format!("triseme eval ({id}, --average {k})"),
+                        &work.join(format!("eval-{id}-avg{k}.log")),
+                    )?;
+                }
+                let text = std::fs::read_to_string(&json)
+                    .with_context(|| format!("cannot read {}", json.display()))?;
+                let e = parse_eval(&text, &json.display().to_string())?;
+                let mut got = e.names.clone();
+                got.sort();
+                ensure!(
+                    got == expected,
+                    "{}: the evaluated utterances are not the held-out set",
+                    json.display()
+                );
+                per_size.push(e);
             }
-            let text =
-                std::fs::read_to_string(&json).with_context(|| format!("cannot read {}", json.display()))?;
-            let e = parse_eval(&text, &json.display().to_string())?;
-            let mut expected = held.clone();
-            expected.sort();
-            let mut got = e.names.clone();
-            got.sort();
-            ensure!(got == expected, "{}: the evaluated utterances are not the held-out set", json.display());
-            evals.push(e);
+            evals.push(per_size);
         }
         analyses.push((k, analyse(&evals, &DIVISORS, opts.resamples, opts.seed)?));
     }
@@ -1351,7 +1570,8 @@ mod tests {
         assert!(quantile(&[f64::NAN], 0.5).is_nan());
     }
 
-    fn report(names: &[&str], shift: f64, skipped: bool) -> String {
+    /// A report where quartet's LVE is raised by `shift` and every method's by `all`.
+    fn report_with(names: &[&str], shift: f64, all: f64, skipped: bool) -> String {
         let methods = RULES.iter().chain(&BASELINES);
         let utts: Vec<String> = names
             .iter()
@@ -1361,7 +1581,11 @@ mod tests {
                     .clone()
                     .enumerate()
                     .map(|(j, m)| {
-                        let lve = 1.0 + 0.1 * i as f64 + 0.5 * j as f64 + if *m == "quartet" { shift } else { 0.0 };
+                        let lve = 1.0
+                            + all
+                            + 0.1 * i as f64
+                            + 0.5 * j as f64
+                            + if *m == "quartet" { shift } else { 0.0 };
                         let r = if *m == "mean-face" { "null".to_owned() } else { format!("{}", 0.8 - 0.01 * j as f64) };
                         format!(
                             "\"{m}\": {{\"frames\": {}, \"lve\": {lve}, \"lip_error\": {}, \"lower_face_error\": {}, \
@@ -1379,6 +1603,10 @@ mod tests {
         format!("{{\"utterances\": [{}], \"pooled\": {{}}, \"skipped\": {skipped}}}", utts.join(", "))
     }
 
+    fn report(names: &[&str], shift: f64, skipped: bool) -> String {
+        report_with(names, shift, 0.0, skipped)
+    }
+
     #[test]
     fn parse_eval_reads_the_report_and_rejects_skips() {
         let e = parse_eval(&report(&["a", "b"], 0.0, false), "r.json").unwrap();
@@ -1392,12 +1620,39 @@ mod tests {
         assert_eq!(err, "r.json: utterances[0] (a) has no \"methods\"");
     }
 
+    /// Size i has `DIVISORS[i]` models; model o raises every method's LVE by 0.05·o, and
+    /// quartet's by `quartet_shift[i]` on top.
     fn analysis(quartet_shift: &[f64]) -> Analysis {
         let names: Vec<String> = (0..40).map(|i| format!("u{i:02}")).collect();
         let refs: Vec<&str> = names.iter().map(String::as_str).collect();
-        let evals: Vec<Eval> =
-            quartet_shift.iter().map(|&s| parse_eval(&report(&refs, s, false), "t").unwrap()).collect();
+        let evals: Vec<Vec<Eval>> = quartet_shift
+            .iter()
+            .zip(DIVISORS)
+            .map(|(&s, d)| {
+                (0..d)
+                    .map(|o| parse_eval(&report_with(&refs, s, 0.05 * o as f64, false), "t").unwrap())
+                    .collect()
+            })
+            .collect();
         analyse(&evals, &DIVISORS[..evals.len()], 1000, 1).unwrap()
+    }
+
+    fn sizes(quartets: Option<TableAgreement>) -> Vec<Size> {
+        DIVISORS
+            .iter()
+            .map(|&d| Size {
+                divisor: d,
+                models: vec![
+                    Model {
+                        utterances: 400 / d,
+                        frames: 30000 / d,
+                        triphones: Some(9000 / d),
+                        quartets
+                    };
+                    d
+                ],
+            })
+            .collect()
     }
 
     #[test]
@@ -1416,22 +1671,27 @@ mod tests {
         assert!(q.lo < q.point && q.point < q.hi, "{q:?}");
         assert_eq!(a.extra[0][lve].point, 0.0);
         assert!(a.cells[0][a.method("mean-face")][Metric::Opening.index()].point.is_nan());
+        // The models of a size differ: their spread is reported, and the mean is the point.
+        let pca = a.method("pca");
+        let (lo, hi) = a.spread[3][pca][lve];
+        assert!((hi - lo - 0.35).abs() < 1e-9, "{lo} {hi}");
+        assert!((a.cells[3][pca][lve].point - (lo + hi) / 2.0).abs() < 1e-9);
+        assert_eq!(a.models, [1, 2, 4, 8]);
         // quartet degraded more on LVE: the paragraph says so without claiming support.
-        let sizes: Vec<Size> = DIVISORS
-            .iter()
-            .map(|&d| Size {
-                divisor: d,
-                utterances: 400 / d,
-                frames: 30000 / d,
-                triphones: None,
-                quartets: Some(TableAgreement { learned: 34, same: 34 / d, pairs: 100, pairs_same: 90 }),
-            })
-            .collect();
+        let sizes = sizes(Some(TableAgreement { learned: 34, same: 4, pairs: 100, pairs_same: 90 }));
         let text = findings(&a, &sizes, 1);
         assert!(text.contains("The pca rule fared better than quartet"), "{text}");
         assert!(text.contains("go against the paper's claim"), "{text}");
-        assert!(text.contains("at 1/8 4 of its 34 learned quartets equal the full model's"), "{text}");
+        assert!(
+            text.contains("at 1/8 on average 4.0 of its 34 learned quartets equal the full model's"),
+            "{text}"
+        );
+        assert!(text.contains("eight disjoint models, 50 utterances each"), "{text}");
         assert!(text.contains("judges 90 % of the phoneme pairs"), "{text}");
+        // A single interval excluding zero among the six comparisons is called weak.
+        let one = findings(&analysis(&[0.0, 0.0, 0.0, 0.8]), &sizes, 24);
+        assert!(one.contains("for LVE at 1/8 (+0.800 [+0.800, +0.800])"), "{one}");
+        assert!(one.contains("weak evidence, which on its own only leans against the claim"), "{one}");
         let same = findings(&analysis(&[0.0, 0.0, 0.0, 0.0]), &sizes, 24);
         assert!(same.contains("neither supports nor refutes"), "{same}");
     }
@@ -1440,23 +1700,14 @@ mod tests {
     fn analyse_rejects_mismatched_utterances() {
         let a = parse_eval(&report(&["a", "b"], 0.0, false), "a").unwrap();
         let b = parse_eval(&report(&["a", "c"], 0.0, false), "b").unwrap();
-        let err = analyse(&[a, b], &[1, 2], 1000, 1).unwrap_err().to_string();
-        assert!(err.contains("the 1/2 evaluation covers other utterances"), "{err}");
+        let err = analyse(&[vec![a], vec![b]], &[1, 2], 1000, 1).unwrap_err().to_string();
+        assert!(err.contains("the evaluation of 1/2 model 0 covers other utterances"), "{err}");
     }
 
     #[test]
     fn report_and_plot_are_deterministic_and_complete() {
         let a = analysis(&[0.0, 0.1, 0.2, 0.3]);
-        let sizes: Vec<Size> = DIVISORS
-            .iter()
-            .map(|&d| Size {
-                divisor: d,
-                utterances: 400 / d,
-                frames: 30000 / d,
-                triphones: Some(9000 / d),
-                quartets: None,
-            })
-            .collect();
+        let sizes = sizes(None);
         let ctx = ReportInputs {
             grid: "../shared/data/grid-s1".into(),
             manifest_rows: 500,
@@ -1482,14 +1733,20 @@ mod tests {
         let svg = render_svg(&analyses, &sizes);
         assert!(svg.starts_with("<svg ") && svg.trim_end().ends_with("</svg>"));
         assert_eq!(svg.matches("<polyline").count(), 2 * 2 * 5);
+        // Each reduced size's models as hollow dots on the LVE panels: (2 + 4 + 8) × 5 series × 2.
+        assert_eq!(svg.matches("stroke-opacity=\"0.6\"").count(), 14 * 5 * 2);
         assert!(!svg.contains("NaN") && !svg.contains("inf"));
     }
 
     #[test]
     fn small_helpers() {
         let train: Vec<String> = (0..9).map(|i| format!("u{i}")).collect();
-        assert_eq!(subset(&train, 4), ["u0", "u4", "u8"]);
-        assert_eq!(subset(&train, 1).len(), 9);
+        assert_eq!(subset(&train, 4, 0), ["u0", "u4", "u8"]);
+        assert_eq!(subset(&train, 4, 3), ["u3", "u7"]);
+        assert_eq!(subset(&train, 1, 0).len(), 9);
+        let mut parts: Vec<String> = (0..4).flat_map(|o| subset(&train, 4, o)).collect();
+        parts.sort();
+        assert_eq!(parts, train, "the parts partition the training set");
         assert_eq!(nice_ticks(1.93, 4.1), [2.0, 2.5, 3.0, 3.5, 4.0]);
         assert_eq!(trim_number(2.50), "2.5");
         let log = "built m.tsm from 400 utterances\n  star: axis populations [1, 2], 0 dropped branch(es); 39 phonemes learned, 9433 triphones\n";
