@@ -175,7 +175,7 @@ pub enum AnimationError {
         index: usize,
         /// The name asked for.
         name: String,
-        /// The library's names, comma separated.
+        /// The library's names, comma separated (or a note that it is empty).
         known: String,
     },
     /// An expression use has a non-finite intensity or time.

@@ -191,7 +191,11 @@ fn resolve(
                 return Err(AnimationError::UnknownExpression {
                     index,
                     name: u.name.clone(),
-                    known: by_name.keys().copied().collect::<Vec<_>>().join(", "),
+                    known: if by_name.is_empty() {
+                        "none, the expression library is empty".to_owned()
+                    } else {
+                        by_name.keys().copied().collect::<Vec<_>>().join(", ")
+                    },
                 });
             };
             for (field, value) in [("intensity", u.intensity), ("start", u.start), ("end", u.end)] {

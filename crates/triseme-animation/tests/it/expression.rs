@@ -98,6 +98,11 @@ fn invalid_uses_and_libraries_are_errors() {
     };
     let msg = run(&library(), &[use_of("smile", 1.0, 0.0, 1.0), use_of("anger", 1.0, 0.0, 1.0)], &mut frames);
     assert_eq!(msg, "expression use 1: unknown expression \"anger\" (known: fear-2, smile)");
+    let msg = run(&[], &[use_of("smile", 1.0, 0.0, 1.0)], &mut frames);
+    assert_eq!(
+        msg,
+        "expression use 0: unknown expression \"smile\" (known: none, the expression library is empty)"
+    );
     let msg = run(&library(), &[use_of("smile", 1.0, 0.8, 0.3)], &mut frames);
     assert_eq!(msg, "expression use 0 (smile): end 0.3 is not after start 0.8");
     let msg = run(&library(), &[use_of("smile", 1.0, 0.5, 0.5)], &mut frames);
