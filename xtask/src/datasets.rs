@@ -127,7 +127,10 @@ impl Recipe for LleReference {
     fn owns(&self, rel: &str) -> bool {
         rel.starts_with("reference/lle-") && rel.ends_with(".npy")
     }
-    fn source(&self, _ctx: &Context) -> Source {
+    fn source(&self, ctx: &Context) -> Source {
+        if !ctx.root.join("crates/triseme-lle/examples/make_lle_reference.rs").is_file() {
+            return Source::Unavailable(format!("{} is not the triseme workspace", ctx.root.display()));
+        }
         let ok = std::process::Command::new("python3")
             .args(["-c", "import sklearn"])
             .stdout(std::process::Stdio::null())
