@@ -54,6 +54,16 @@ where
         use std::os::unix::fs::PermissionsExt;
         builder.permissions(std::fs::Permissions::from_mode(0o666));
     }
+    // Said plainly here, because the temporary file's error names its random path
+    // (`... at path "out/.x.npy.Ab3dEf.tmp"`), which means nothing to the user.
+    if !dir.is_dir() {
+        let message = if dir.exists() {
+            format!("{} is not a directory", dir.display())
+        } else {
+            format!("directory {} does not exist", dir.display())
+        };
+        return Err(io::Error::new(io::ErrorKind::NotFound, message).into());
+    }
     let temp = builder.tempfile_in(dir)?;
     // On any early return `temp` is dropped, which deletes the temporary file.
     let mut buffered = BufWriter::new(temp);

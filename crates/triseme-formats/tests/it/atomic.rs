@@ -61,6 +61,14 @@ fn missing_directory_is_an_io_error() {
     let path = dir.path().join("no/such/dir/out.txt");
     let e = write_with(&path, |w| w.write_all(b"x")).unwrap_err();
     assert_eq!(e.kind(), io::ErrorKind::NotFound);
+    // Plain, and deterministic: not the temporary file's random name.
+    assert_eq!(
+        e.to_string(),
+        format!("directory {} does not exist", dir.path().join("no/such/dir").display())
+    );
+    std::fs::write(dir.path().join("file"), b"").unwrap();
+    let e = write_with(&dir.path().join("file/out.txt"), |w| w.write_all(b"x")).unwrap_err();
+    assert_eq!(e.to_string(), format!("{} is not a directory", dir.path().join("file").display()));
     let r: Result<(), Custom> = try_write_with(&path, |_| Ok(()));
     assert!(r.is_err());
 }
