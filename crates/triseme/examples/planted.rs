@@ -3,8 +3,6 @@
 
 use std::path::PathBuf;
 
-use triseme::corpus::{Corpus, Utterance};
-
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
     let n: usize = args.get(1).map_or(Ok(200), |s| s.parse())?;
@@ -44,21 +42,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             )?;
         }
     }
-    let corpus = Corpus {
-        root: PathBuf::from("<synthetic>"),
-        points: mesh.vertices.len(),
-        utterances: utts
-            .into_iter()
-            .map(|u| Utterance {
-                npy_path: PathBuf::from(format!("{}.npy", u.name)),
-                alignment_path: PathBuf::from(format!("{}.TextGrid", u.name)),
-                name: u.name,
-                landmarks: u.landmarks,
-                phones: u.phones,
-                words: None,
-            })
-            .collect(),
-    };
+    let corpus = triseme::Corpus::synthetic(utts);
     let config = match std::env::var("PLANTED_CONFIG") {
         Ok(p) => triseme::BuildConfig::read(&PathBuf::from(p))?,
         Err(_) => triseme::BuildConfig::default(),

@@ -133,6 +133,27 @@ pub struct Corpus {
 }
 
 impl Corpus {
+    /// A corpus of generated utterances (`triseme-synthetic`'s corpus generator), as if loaded
+    /// from a directory `<synthetic>` (paths are the utterance names).
+    pub fn synthetic(utterances: Vec<triseme_synthetic::corpus::SyntheticUtterance>) -> Corpus {
+        let points = utterances.first().map_or(0, |u| u.landmarks.points());
+        Corpus {
+            root: PathBuf::from("<synthetic>"),
+            points,
+            utterances: utterances
+                .into_iter()
+                .map(|u| Utterance {
+                    npy_path: PathBuf::from(format!("{}.npy", u.name)),
+                    alignment_path: PathBuf::from(format!("{}.TextGrid", u.name)),
+                    name: u.name,
+                    landmarks: u.landmarks,
+                    phones: u.phones,
+                    words: None,
+                })
+                .collect(),
+        }
+    }
+
     /// Total number of frames.
     pub fn frames(&self) -> usize {
         self.utterances.iter().map(|u| u.landmarks.frames()).sum()

@@ -2,10 +2,8 @@
 //! paper's Table 1 quartets planted, built end to end (registration, PCA, thinning, LLE, the
 //! star coder), must give back the planted digits.
 
-use std::path::PathBuf;
-
+use triseme::Corpus;
 use triseme::config::{BranchFinder, StarSpace};
-use triseme::corpus::{Corpus, Utterance};
 use triseme::{BuildConfig, Quiet};
 use triseme_core::VisemeTable;
 
@@ -17,22 +15,7 @@ fn synthetic_corpus(seed: u64, utterances: usize) -> Corpus {
         seed,
     );
     cfg.utterances = utterances;
-    let utts = triseme_synthetic::corpus::generate(&cfg).unwrap();
-    Corpus {
-        root: PathBuf::from("<synthetic>"),
-        points: mesh.vertices.len(),
-        utterances: utts
-            .into_iter()
-            .map(|u| Utterance {
-                npy_path: PathBuf::from(format!("{}.npy", u.name)),
-                alignment_path: PathBuf::from(format!("{}.TextGrid", u.name)),
-                name: u.name,
-                landmarks: u.landmarks,
-                phones: u.phones,
-                words: None,
-            })
-            .collect(),
-    }
+    triseme::Corpus::synthetic(triseme_synthetic::corpus::generate(&cfg).unwrap())
 }
 
 /// (exact digits, digits compared, digits off by more than one).
