@@ -225,7 +225,7 @@ pub enum FormatErrorKind {
         supported: &'static str,
     },
     /// The file does not start with `\x93NUMPY`.
-    #[error("not an NPY file: bad magic {found:?}")]
+    #[error("not an NPY file: bad magic \"{found}\"")]
     NpyMagic {
         /// The first bytes, escaped.
         found: String,

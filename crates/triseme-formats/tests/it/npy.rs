@@ -139,6 +139,9 @@ fn malformed_headers() {
         b"PK\x03\x04 not numpy".to_vec(),
         &|k| matches!(k, FormatErrorKind::NpyMagic { found } if found == "PK\\x03\\x04 n"),
     );
+    // Shown once escaped, not escaped again by `{:?}`.
+    let e = parse_npy(b"PK\x03\x04 not numpy", "t.npy").unwrap_err();
+    assert_eq!(e.to_string(), "t.npy: not an NPY file: bad magic \"PK\\x03\\x04 n\"");
     check(b"\x93NUM".to_vec(), &|k| matches!(k, FormatErrorKind::UnexpectedEof { .. }));
     let mut v4 = raw(1, "{'descr': '<f4', 'fortran_order': False, 'shape': (2,), }", &ok_data);
     v4[6] = 4;
