@@ -66,6 +66,21 @@ pub enum AlignError {
         /// The threshold it fell below.
         threshold_dbfs: f64,
     },
+    /// A sample is finite but absurdly loud (a float WAV far outside its `[-1, 1]` full scale),
+    /// beyond [`crate::MAX_SAMPLE_MAGNITUDE`]: resampling it would overflow to infinity.
+    #[error(
+        "{origin}: sample {index} is {value}, far outside the [-1, 1] full scale (more than {limit} is not audio)"
+    )]
+    SampleOutOfRange {
+        /// The file or clip.
+        origin: String,
+        /// 0-based sample index (after mixing to mono).
+        index: usize,
+        /// The offending value.
+        value: f32,
+        /// The limit, [`crate::MAX_SAMPLE_MAGNITUDE`].
+        limit: f32,
+    },
     /// A sample is NaN or infinite.
     #[error("{origin}: sample {index} is {value}, not a finite number")]
     NonFiniteSample {

@@ -48,6 +48,6 @@ pub use transcript::{
     AlignedUtterance, Pronouncer, PronunciationMap, TranscriptWord, lookup_transcript, split_transcript,
 };
 pub use wav::{
-    CLIP_ORIGIN, SILENCE_THRESHOLD_DBFS, TARGET_SAMPLE_RATE, decode_wav, decode_wav_native, prepare_clip,
-    read_wav, rms_dbfs,
+    CLIP_ORIGIN, MAX_SAMPLE_MAGNITUDE, SILENCE_THRESHOLD_DBFS, TARGET_SAMPLE_RATE, decode_wav,
+    decode_wav_native, prepare_clip, read_wav, rms_dbfs,
 };

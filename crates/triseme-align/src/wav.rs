@@ -20,6 +20,12 @@ pub const TARGET_SAMPLE_RATE: u32 = 16_000;
 /// dithered digital silence.
 pub const SILENCE_THRESHOLD_DBFS: f64 = -60.0;
 
+/// Samples are refused beyond this magnitude (2^16, 96 dB above full scale). Integer PCM is
+/// always within `[-1, 1)`; a float WAV may exceed its nominal `[-1, 1]` a little (hot masters),
+/// but values near `f32::MAX` are not audio, and the resampler's weighted sums of them overflow
+/// to infinity (found by fuzzing: a 48 kHz float file with samples of ±3.4e38).
+pub const MAX_SAMPLE_MAGNITUDE: f32 = 65_536.0;
+
 /// The origin named in errors about a clip that did not come from a file.
 pub const CLIP_ORIGIN: &str = "<audio clip>";
 
@@ -97,7 +103,7 @@ pub fn decode_wav_native(bytes: &[u8], origin: &str) -> Result<AudioClip, AlignE
     Ok(AudioClip { sample_rate: spec.sample_rate, samples: mono })
 }
 
-/// Checks a clip (sample rate, not empty, finite samples, not silent) and returns it at
+/// Checks a clip (sample rate, not empty, finite samples within [`MAX_SAMPLE_MAGNITUDE`], not silent) and returns it at
 /// [`TARGET_SAMPLE_RATE`]. `origin` names the clip in errors.
 pub fn prepare_clip(clip: &AudioClip, origin: &str) -> Result<AudioClip, AlignError> {
     if clip.sample_rate == 0 {
@@ -108,6 +114,16 @@ pub fn prepare_clip(clip: &AudioClip, origin: &str) -> Result<AudioClip, AlignEr
     }
     if let Some((index, &value)) = clip.samples.iter().enumerate().find(|(_, v)| !v.is_finite()) {
         return Err(AlignError::NonFiniteSample { origin: origin.to_owned(), index, value });
+    }
+    if let Some((index, &value)) =
+        clip.samples.iter().enumerate().find(|(_, v)| v.abs() > MAX_SAMPLE_MAGNITUDE)
+    {
+        return Err(AlignError::SampleOutOfRange {
+            origin: origin.to_owned(),
+            index,
+            value,
+            limit: MAX_SAMPLE_MAGNITUDE,
+        });
     }
     let level = rms_dbfs(&clip.samples);
     if level < SILENCE_THRESHOLD_DBFS {

@@ -225,6 +225,25 @@ fn clips_are_checked_like_files() {
     assert_eq!(e.to_string(), "<audio clip>: sample 3 is NaN, not a finite number");
 }
 
+/// Fuzzing found this (`fuzz/artifacts/wav/crash-d0dbfad2…`): a 48 kHz float WAV with finite
+/// samples of ±3.4e38 passed every check and came out of the resampler as ±inf.
+#[test]
+fn absurdly_loud_float_samples_are_refused_not_resampled_to_infinity() {
+    let mut loud = tone(440.0, 0.5, 48_000, 0.05);
+    loud[120] = -3.396_151_364_922_071_3e38;
+    loud[121] = 3.396_151_364_922_071_3e38;
+    let e = err(&wav_bytes(&[loud], 48_000, 32, true));
+    assert!(matches!(e, AlignError::SampleOutOfRange { index: 120, .. }), "{e:?}");
+    assert_eq!(
+        e.to_string(),
+        "bad.wav: sample 120 is -339615140000000000000000000000000000000, far outside the [-1, 1] full scale (more than 65536 is not audio)"
+    );
+    // Hot but plausible float audio (peaks at 4x full scale) is still read.
+    let hot: Vec<f64> = tone(440.0, 4.0, 48_000, 0.05);
+    let clip = decode_wav(&wav_bytes(&[hot], 48_000, 32, true), "hot.wav").unwrap();
+    assert!(clip.samples.iter().all(|v| v.is_finite()));
+}
+
 mod no_panic {
     use proptest::prelude::*;
 
