@@ -1,5 +1,6 @@
 //! Integration tests of the `triseme` binary: whole commands, as a user runs them.
 
+mod bad_input;
 mod end_to_end;
 
 use std::path::{Path, PathBuf};

@@ -1,5 +1,6 @@
 //! Integration tests of the triseme facade.
 
+mod bad_input;
 mod bundle;
 mod planted;
 mod synth;
