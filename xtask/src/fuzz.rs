@@ -181,11 +181,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
             if status.success() {
                 println!("{:16} ok: {summary}", t.name);
             } else {
-                let artifact = text
-                    .lines()
-                    .filter_map(|l| l.split("Test unit written to ").nth(1))
-                    .next_back()
-                    .unwrap_or("(see the log)");
+                let artifact = crash_input(&text).unwrap_or("(see the log)");
                 println!("{:16} CRASH ({status}): {summary}; input {artifact}", t.name);
                 failed.push(t.name);
             }
@@ -203,7 +199,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
 /// `cargo fuzz` in `fuzz_dir`, with `RUSTC_BOOTSTRAP=1` when a sanitizer needs `-Z` flags.
 fn cargo_fuzz(fuzz_dir: &Path, sanitizer: &str) -> Command {
     let mut c = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
-    c.arg("fuzz").current_dir(fuzz_dir);
+    // Always fuzz/target: a shared target directory would be rebuilt back and forth between
+    // the instrumented and the ordinary flags.
+    c.arg("fuzz").current_dir(fuzz_dir).env_remove("CARGO_TARGET_DIR");
     if sanitizer != "none" {
         c.env("RUSTC_BOOTSTRAP", "1");
     }
@@ -236,6 +234,11 @@ fn check_cargo_fuzz() -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// The crashing input libFuzzer saved, as its log names it.
+pub fn crash_input(log: &str) -> Option<&str> {
+    log.lines().filter_map(|l| l.split("Test unit written to ").nth(1)).next_back().map(str::trim)
 }
 
 /// The numbers libFuzzer prints with `-print_final_stats=1`.
@@ -485,5 +488,10 @@ mod tests {
             Some(FinalStats { runs: 5000, execs_per_sec: 2500, coverage: 57 })
         );
         assert_eq!(FinalStats::parse("no stats"), None);
+        let crash = "thread '<unnamed>' panicked at src/lib.rs:121:13:\n\
+                     artifact_prefix='/w/fuzz/artifacts/wav/'; Test unit written to /w/fuzz/artifacts/wav/crash-d0db\n\
+                     Base64: UklGRg==\n";
+        assert_eq!(crash_input(crash), Some("/w/fuzz/artifacts/wav/crash-d0db"));
+        assert_eq!(crash_input(log), None);
     }
 }
