@@ -162,6 +162,16 @@ impl Alignment {
                     out.push(PhoneSegment { phoneme: Phoneme::SIL, start: previous_end, end: seg.start });
                 } else {
                     seg.start = previous_end;
+                    // Snapping may shorten it below the tolerance: then it is not a segment
+                    // (and a written copy would not read back).
+                    if seg.end - seg.start <= BOUNDARY_TOLERANCE {
+                        return Err(AlignmentError::NotIncreasing {
+                            index,
+                            phoneme,
+                            start: seg.start,
+                            end: seg.end,
+                        });
+                    }
                 }
             }
             out.push(seg);

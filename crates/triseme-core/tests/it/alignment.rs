@@ -29,6 +29,21 @@ fn boundaries_within_tolerance_are_snapped() {
     assert_eq!(a.segments()[1].start, 0.1);
 }
 
+/// Fuzzing the HTK reader found this (`fuzz/artifacts/htk_lab/crash-26e8…`): a segment that
+/// starts 0.8 µs before the previous one ends is snapped to it, which left it 0.9 µs long — below
+/// the tolerance, so the alignment's own segments no longer validated (a written copy did not
+/// read back). Snapping now re-checks the length.
+#[test]
+fn snapping_never_leaves_a_segment_shorter_than_the_tolerance() {
+    let err =
+        Alignment::new(vec![seg(Phoneme::S, 0.0, 1.1e-6), seg(Phoneme::SIL, 0.3e-6, 2e-6)]).unwrap_err();
+    assert_eq!(err.to_string(), "segment 2 (SIL): end 0.000002 is not after start 0.0000011");
+    // A snapped segment that stays long enough is kept.
+    let a = Alignment::new(vec![seg(Phoneme::S, 0.0, 1.1e-6), seg(Phoneme::SIL, 0.3e-6, 3e-6)]).unwrap();
+    assert_eq!(a.segments()[1].start, 1.1e-6);
+    assert_eq!(Alignment::new(a.segments().to_vec()).unwrap(), a, "its own segments validate");
+}
+
 #[test]
 fn invalid_alignments_are_rejected_with_the_segment_index() {
     use AlignmentError as E;

@@ -174,3 +174,16 @@ fn timit_malformed() {
         matches!(k, FormatErrorKind::Expected { .. })
     });
 }
+
+/// Fuzzing found this input (`fuzz/artifacts/htk_lab/crash-26e8…`): `spN` starts 0.8 µs before
+/// `s` ends, is snapped to it and would be 0.9 µs long, which the written file could not hold.
+/// It is refused now (the fix is in `triseme_core::Alignment`).
+#[test]
+fn a_segment_snapped_below_the_tolerance_is_refused() {
+    let crash = b"0 11 s 20 spNpN\n\n3 20 spN";
+    let e = parse_htk_lab(crash, "crash.lab").unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "crash.lab:3: invalid alignment: segment 2 (SIL): end 0.000002 is not after start 0.0000011"
+    );
+}
