@@ -251,7 +251,6 @@ pub fn build(
         eigenvalues: fit.eigenvalues.clone(),
         max_rel_residual: fit.max_rel_residual,
         solver: format!("{:?}", fit.solver),
-        seconds: fit.seconds.to_vec(),
     };
     lap(&mut report, "LLE");
 

@@ -25,7 +25,7 @@ use sha2::{Digest, Sha256};
 /// The first eight bytes of every bundle.
 pub const MAGIC: [u8; 8] = *b"TRISEME\x1a";
 /// The bundle format this build writes and reads.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 /// Size of the fixed header.
 pub const HEADER_LEN: usize = 56;
 /// The largest payload this build decodes (and the decoder's allocation limit): 1 GiB.

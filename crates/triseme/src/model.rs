@@ -51,8 +51,8 @@ pub struct LleSummary {
     pub max_rel_residual: f64,
     /// Which solver ran (human-readable).
     pub solver: String,
-    /// Seconds per LLE stage, as the LLE crate reports them.
-    pub seconds: Vec<f64>,
+    // No wall-clock times here: a bundle is a function of its inputs (the same corpus and
+    // configuration give the same bytes); the build report carries the timings.
 }
 
 /// A built model. Field order is the bundle's payload order.

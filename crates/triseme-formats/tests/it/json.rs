@@ -175,3 +175,26 @@ fn writer_refuses_non_finite_words() {
         "{e}"
     );
 }
+
+/// Fuzzing found this (`fuzz/artifacts/json_alignment/crash-be50…`): serde_json's default
+/// float parser is not correctly rounded, so a word start of 1.05444… (80 digits) read as
+/// 1.0544444444444443, was written as that, and read back as 1.0544444444444445. The workspace
+/// enables serde_json's `float_roundtrip`; every written time now reads back bit for bit.
+#[test]
+fn times_read_back_bit_for_bit() {
+    let long = format!("1.05{}", "4".repeat(80));
+    let text = format!(
+        r#"{{"format": "triseme-alignment", "version": 1, "phones": [{{"phone": "sil", "start": 0, "end": 2}}], "words": [{{"word": "at", "start": {long}, "end": 1.13}}]}}"#
+    );
+    let t = parse(&text).unwrap();
+    let start = t.words.as_ref().unwrap()[0].start;
+    assert_eq!(start, long.parse::<f64>().unwrap(), "correctly rounded, as Rust's parser does");
+    let back = parse(&json_to_string(&t).unwrap()).unwrap();
+    assert_eq!(back, t);
+    for v in [1.0544444444444443f64, 0.1 + 0.2, 2.9699999999999998, 1e3 / 7.0] {
+        let text = format!(
+            r#"{{"format": "triseme-alignment", "version": 1, "phones": [{{"phone": "sil", "start": 0, "end": {v}}}]}}"#
+        );
+        assert_eq!(parse(&text).unwrap().phones.end().to_bits(), v.to_bits(), "{v}");
+    }
+}

@@ -120,11 +120,11 @@ pub const EXPECTED: &[(&str, &str)] = &[
     ),
     (
         "bundle-version",
-        "<dir>/m.tsm: model format version 2, this build reads version 1; rebuild the model with `triseme build`",
+        "<dir>/m.tsm: model format version 3, this build reads version 2; rebuild the model with `triseme build`",
     ),
     (
         "bundle-truncated",
-        "<dir>/m.tsm: header says the payload has 1046838 bytes but the file holds 1045838 (truncated or corrupted)",
+        "<dir>/m.tsm: header says the payload has <n> bytes but the file holds <n − 1000> (truncated or corrupted)",
     ),
     ("bundle-corrupted", "<dir>/m.tsm: checksum mismatch (the file is corrupted)"),
     (
@@ -484,9 +484,14 @@ fn model_bundles() {
     let mut payload = f.bytes[HEADER_LEN..].to_vec();
     payload.extend_from_slice(b"xyz");
     cases.push(("bundle-trailing", header(payload.len() as u64, &payload)));
+    // The payload's length depends on where the fixture corpus lies (the bundle records the
+    // corpus path as given), so the truncated row shows it as `<n>`.
+    let n = f.bytes.len() - HEADER_LEN;
     let mut wrong = Vec::new();
     for (row, bytes) in cases {
-        let got = load_bundle_err(d, &bytes);
+        let got = load_bundle_err(d, &bytes)
+            .replace(&format!("has {n} bytes"), "has <n> bytes")
+            .replace(&format!("holds {} ", n - 1000), "holds <n − 1000> ");
         if got != expected(row) {
             wrong.push(format!("{row}: {got}"));
         }

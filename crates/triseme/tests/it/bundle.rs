@@ -19,6 +19,9 @@ fn a_model_reloads_bit_identically_and_damage_is_refused() {
     let back = Model::load(&path).unwrap();
     assert_eq!(back, model);
     assert_eq!(back.to_bytes().unwrap(), bytes, "re-encoding gives the same bytes");
+    // A bundle is a function of its inputs: a second build of the same corpus gives the same
+    // bytes (no wall-clock times, no hash-map order, no thread-count dependence inside).
+    assert!(fixture_model().to_bytes().unwrap() == bytes, "a second build gives different bytes");
 
     // Truncated.
     let err = Model::from_bytes(&bytes[..bytes.len() - 1], "cut.tsm").unwrap_err().to_string();
@@ -34,7 +37,7 @@ fn a_model_reloads_bit_identically_and_damage_is_refused() {
     let mut v = bytes.clone();
     v[8..12].copy_from_slice(&(FORMAT_VERSION + 1).to_le_bytes());
     let err = Model::from_bytes(&v, "v.tsm").unwrap_err().to_string();
-    assert!(err.contains("format version 2") && err.contains("rebuild"), "{err}");
+    assert!(err.contains(&format!("format version {}", FORMAT_VERSION + 1)) && err.contains("rebuild"), "{err}");
     // Not a model at all.
     let err =
         Model::from_bytes(b"GIF89a this is not a model, but it is long enough for a header....", "x.gif")
