@@ -71,15 +71,34 @@ pub(crate) fn write_animation(
     animation: &triseme_core::Animation,
     output: &Path,
 ) -> Result<()> {
-    triseme::export::write(model, animation, output).with_context(|| format!("writing {}", output.display()))
+    about(triseme::export::write(model, animation, output), "writing", output)
+}
+
+/// `r` with "VERB PATH" as context, unless the error's message already names PATH (the
+/// library's errors mostly do; naming it twice only makes the line longer).
+pub(crate) fn about<T, E>(r: Result<T, E>, verb: &str, path: &Path) -> Result<T>
+where
+    E: std::error::Error + Send + Sync + 'static,
+{
+    r.map_err(|e| {
+        let shown = path.display().to_string();
+        if e.to_string().contains(&shown) {
+            anyhow::Error::new(e)
+        } else {
+            anyhow::Error::new(e).context(format!("{verb} {shown}"))
+        }
+    })
 }
 
 pub(crate) fn eval(args: EvalArgs, bars: &Bars) -> Result<()> {
     let model = Model::load(&args.model)?;
     let config = model.config()?;
     bars.stage("loading corpus", None);
-    let mut corpus = triseme::corpus::load(&args.corpus, &config.corpus, &|| {})
-        .with_context(|| format!("loading the corpus {}", args.corpus.display()))?;
+    let mut corpus = about(
+        triseme::corpus::load(&args.corpus, &config.corpus, &|| {}),
+        "loading the corpus",
+        &args.corpus,
+    )?;
     if let Some(list) = &args.only {
         corpus = corpus.split(&read_list(list)?)?.1;
     }
@@ -144,8 +163,7 @@ pub(crate) fn eval(args: EvalArgs, bars: &Bars) -> Result<()> {
     print_stdout(&out)?;
     if let Some(path) = &args.json {
         let text = serde_json::to_string_pretty(&report)? + "\n";
-        triseme_formats::atomic::write_with(path, |w| w.write_all(text.as_bytes()))
-            .with_context(|| format!("writing {}", path.display()))?;
+        about(triseme_formats::atomic::write_with(path, |w| w.write_all(text.as_bytes())), "writing", path)?;
     }
     Ok(())
 }

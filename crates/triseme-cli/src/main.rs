@@ -256,15 +256,18 @@ fn run(cli: Cli) -> Result<()> {
             }
             let start = std::time::Instant::now();
             triseme::Progress::stage(&bars, "loading corpus", None);
-            let mut data = triseme::corpus::load(&corpus, &config.corpus, &|| {})
-                .with_context(|| format!("loading the corpus {}", corpus.display()))?;
+            let mut data = commands::about(
+                triseme::corpus::load(&corpus, &config.corpus, &|| {}),
+                "loading the corpus",
+                &corpus,
+            )?;
             if let Some(list) = exclude {
                 let names = read_list(&list)?;
                 data = data.split(&names)?.0;
             }
             let (model, report) = triseme::build(&data, &config, &bars)?;
             bars.finish();
-            model.save(&output).with_context(|| format!("writing {}", output.display()))?;
+            commands::about(model.save(&output), "writing", &output)?;
             if !cli.quiet {
                 eprintln!(
                     "built {} from {} utterances ({} frames) in {:.2} s",
@@ -407,8 +410,25 @@ fn main() -> ExitCode {
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", error_chain(&e));
             ExitCode::FAILURE
         }
     }
+}
+
+/// The error and its causes joined by `: `, leaving out a cause whose text the message before
+/// it already contains (the library errors show their I/O cause in their own message and also
+/// expose it as `source()`, which `{:#}` would print a second time).
+fn error_chain(e: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in e.chain() {
+        let part = cause.to_string();
+        if text.is_empty() {
+            text = part;
+        } else if !text.contains(&part) {
+            text.push_str(": ");
+            text.push_str(&part);
+        }
+    }
+    text
 }

@@ -97,12 +97,20 @@ pub enum BundleError {
     },
     /// The payload does not decode.
     #[error(
-        "{path}: model payload does not decode ({reason}); a model written by another version of triseme must be rebuilt with `triseme build`"
+        "{path}: model payload does not decode: {reason}; a model written by another version of triseme must be rebuilt with `triseme build`"
     )]
     Decode {
         /// The bundle's path.
         path: String,
         /// The decoder's message.
+        reason: String,
+    },
+    /// The payload decodes, but its parts disagree (a crafted or mixed-up bundle).
+    #[error("{path}: the model is inconsistent: {reason}; rebuild it with `triseme build`")]
+    Inconsistent {
+        /// The bundle's path.
+        path: String,
+        /// What disagrees.
         reason: String,
     },
     /// The model does not encode (a bug).
@@ -112,6 +120,46 @@ pub enum BundleError {
 
 fn config() -> impl bincode::config::Config {
     bincode::config::standard().with_limit::<{ MAX_PAYLOAD as usize }>()
+}
+
+/// The decoder's allocation limit for a payload of `len` bytes: the smallest of 16 MiB,
+/// 256 MiB and [`MAX_PAYLOAD`] that is at least 16 × `len`. bincode counts the bytes a length
+/// prefix claims, and a varint-encoded integer claims up to 8 bytes of memory per byte of
+/// payload, so 16× covers every genuine model; a crafted small file can then make the decoder
+/// request at most 16 MiB, not 1 GiB.
+pub fn decode_limit(len: usize) -> u64 {
+    let need = (len as u64).saturating_mul(16);
+    if need <= SMALL_LIMIT {
+        SMALL_LIMIT
+    } else if need <= MEDIUM_LIMIT {
+        MEDIUM_LIMIT
+    } else {
+        MAX_PAYLOAD
+    }
+}
+
+const SMALL_LIMIT: u64 = 16 << 20;
+const MEDIUM_LIMIT: u64 = 256 << 20;
+
+fn decode_payload<T: DeserializeOwned>(payload: &[u8]) -> Result<(T, usize), String> {
+    use bincode::config::standard;
+    let limit = decode_limit(payload.len());
+    let result = if limit == SMALL_LIMIT {
+        bincode::serde::decode_from_slice(payload, standard().with_limit::<{ SMALL_LIMIT as usize }>())
+    } else if limit == MEDIUM_LIMIT {
+        bincode::serde::decode_from_slice(payload, standard().with_limit::<{ MEDIUM_LIMIT as usize }>())
+    } else {
+        bincode::serde::decode_from_slice(payload, config())
+    };
+    result.map_err(|e| match e {
+        bincode::error::DecodeError::UnexpectedEnd { .. } => {
+            "the payload ends before the model does (crafted or damaged)".to_owned()
+        }
+        bincode::error::DecodeError::LimitExceeded => {
+            format!("a length in the payload claims more than the {limit}-byte decoding limit")
+        }
+        other => other.to_string(),
+    })
 }
 
 /// Encodes `value` as a complete bundle (header + payload).
@@ -153,8 +201,8 @@ pub fn decode<T: DeserializeOwned>(bytes: &[u8], path: &str) -> Result<T, Bundle
     if Sha256::digest(payload).as_slice() != &bytes[24..56] {
         return Err(BundleError::Checksum { path });
     }
-    let (value, used) = bincode::serde::decode_from_slice(payload, config())
-        .map_err(|e| BundleError::Decode { path: path.clone(), reason: e.to_string() })?;
+    let (value, used) =
+        decode_payload(payload).map_err(|reason| BundleError::Decode { path: path.clone(), reason })?;
     if used != payload.len() {
         return Err(BundleError::Decode {
             path,

@@ -126,9 +126,15 @@ impl Model {
         Ok(bundle::write(path, self)?)
     }
 
-    /// Loads a model bundle, checking magic, version, length and checksum.
+    /// Loads a model bundle, checking magic, version, length and checksum, then that its parts
+    /// agree ([`Model::validate`]).
     pub fn load(path: &Path) -> Result<Model, Error> {
-        Ok(bundle::read(path)?)
+        let model: Model = bundle::read(path)?;
+        model.validate().map_err(|reason| bundle::BundleError::Inconsistent {
+            path: path.display().to_string(),
+            reason,
+        })?;
+        Ok(model)
     }
 
     /// The model as bundle bytes.
@@ -138,7 +144,95 @@ impl Model {
 
     /// A model from bundle bytes; `origin` names them in errors.
     pub fn from_bytes(bytes: &[u8], origin: &str) -> Result<Model, Error> {
-        Ok(bundle::decode(bytes, origin)?)
+        let model: Model = bundle::decode(bytes, origin)?;
+        model
+            .validate()
+            .map_err(|reason| bundle::BundleError::Inconsistent { path: origin.to_owned(), reason })?;
+        Ok(model)
+    }
+
+    /// Checks that the parts agree with each other: point counts, region indices, PCA and
+    /// database dimensions, the manifold's shape. Each stage's own data is validated when it
+    /// is decoded (a PCA's shapes and finiteness, the triphone database rebuilt from its
+    /// utterances); this catches a payload with a valid checksum whose parts were crafted or
+    /// mixed from different models, which would otherwise reach the stages' `assert!`s.
+    pub fn validate(&self) -> Result<(), String> {
+        let n = self.points;
+        if n == 0 {
+            return Err("the model has 0 landmarks".into());
+        }
+        let reference = self.registrar.reference();
+        if reference.points != n {
+            return Err(format!(
+                "the registration reference is for {} landmarks, the model has {n}",
+                reference.points
+            ));
+        }
+        if self.mean_face.len() != 3 * n {
+            return Err(format!(
+                "the mean face has {} values, {n} landmarks need {}",
+                self.mean_face.len(),
+                3 * n
+            ));
+        }
+        if let Some(v) = self.mean_face.iter().find(|v| !v.is_finite()) {
+            return Err(format!("the mean face holds the non-finite value {v}"));
+        }
+        for (name, region, pca) in
+            [("face", &self.face_region, &self.face_pca), ("lip", &self.lip_region, &self.lip_pca)]
+        {
+            if region.is_empty() {
+                return Err(format!("the {name} region is empty"));
+            }
+            if let Some(&i) = region.iter().find(|&&i| i >= n) {
+                return Err(format!("the {name} region holds landmark {i}, the model has {n}"));
+            }
+            if pca.dim() != 3 * region.len() {
+                return Err(format!(
+                    "the {name} PCA has dimension {}, its region of {} landmarks needs {}",
+                    pca.dim(),
+                    region.len(),
+                    3 * region.len()
+                ));
+            }
+        }
+        if let Some(t) =
+            self.triangles.as_ref().and_then(|t| t.iter().find(|t| t.iter().any(|&i| i as usize >= n)))
+        {
+            return Err(format!("the topology has the triangle {t:?}, the model has {n} landmarks"));
+        }
+        let k = self.face_pca.components();
+        if self.db.dim() != k {
+            return Err(format!(
+                "the triphone database has dimension {}, the face PCA {k} components",
+                self.db.dim()
+            ));
+        }
+        for (name, means) in [("cluster", &self.cluster_means), ("phone", &self.phone_means)] {
+            if let Some((p, m)) = means.iter().find(|(_, m)| m.len() != k) {
+                return Err(format!(
+                    "the {name} mean of {p} has {} values, the face PCA {k} components",
+                    m.len()
+                ));
+            }
+        }
+        let d = self.manifold.cols();
+        if self.manifold.rows() != self.manifold_phonemes.len() {
+            return Err(format!(
+                "the manifold has {} samples but {} labels",
+                self.manifold.rows(),
+                self.manifold_phonemes.len()
+            ));
+        }
+        if let Some((p, m)) = self.viseme_samples.iter().find(|(_, m)| m.cols() != d) {
+            return Err(format!("the viseme samples of {p} have {} coordinates, the manifold {d}", m.cols()));
+        }
+        let mut star_dims = std::iter::once(&self.star.centre)
+            .chain(self.star.axes.iter().chain(&self.star.dropped).map(|b| &b.extremity));
+        if let Some(v) = star_dims.find(|v| v.len() != d) {
+            return Err(format!("the star has a point of {} coordinates, the manifold {d}", v.len()));
+        }
+        Ok(())
     }
 
     /// The paper's Table 1 layout of the model's table: phonemes grouped by quartet.

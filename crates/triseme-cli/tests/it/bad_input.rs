@@ -53,22 +53,16 @@ pub const EXPECTED: &[(&str, &str)] = &[
     ),
     (
         "cli-unknown-extension",
-        "error: writing <dir>/out.xyz: <dir>/out.xyz: unknown output format (expected .npy, .csv, .glb, or a directory for an OBJ sequence)",
+        "error: <dir>/out.xyz: unknown output format (expected .npy, .csv, .glb, or a directory for an OBJ sequence)",
     ),
     ("cli-missing-model", "error: <dir>/none.tsm: No such file or directory (os error 2)"),
     (
         "cli-missing-alignment",
         "error: <dir>/none.TextGrid: I/O error: No such file or directory (os error 2)",
     ),
-    (
-        "cli-missing-corpus",
-        "error: loading the corpus <dir>/nowhere: <dir>/nowhere: No such file or directory (os error 2)",
-    ),
+    ("cli-missing-corpus", "error: <dir>/nowhere: No such file or directory (os error 2)"),
     ("cli-missing-exclude", "error: reading <dir>/none.txt: No such file or directory (os error 2)"),
-    (
-        "cli-missing-output-dir",
-        "error: writing <dir>/gone/out.npy: <dir>/gone/out.npy: I/O error: directory <dir>/gone does not exist",
-    ),
+    ("cli-missing-output-dir", "error: <dir>/gone/out.npy: I/O error: directory <dir>/gone does not exist"),
     (
         "cli-not-a-model",
         "error: <dir>/model.tsm: not a triseme model: 26 bytes is shorter than the 56-byte header",

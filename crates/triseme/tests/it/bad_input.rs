@@ -133,15 +133,23 @@ pub const EXPECTED: &[(&str, &str)] = &[
     ),
     (
         "bundle-huge-vec",
-        "<dir>/m.tsm: model payload does not decode (UnexpectedEnd { additional: 1 }); a model written by another version of triseme must be rebuilt with `triseme build`",
+        "<dir>/m.tsm: model payload does not decode: the payload ends before the model does (crafted or damaged); a model written by another version of triseme must be rebuilt with `triseme build`",
     ),
     (
         "bundle-huge-string",
-        "<dir>/m.tsm: model payload does not decode (UnexpectedEnd { additional: 1073741757 }); a model written by another version of triseme must be rebuilt with `triseme build`",
+        "<dir>/m.tsm: model payload does not decode: a length in the payload claims more than the 16777216-byte decoding limit; a model written by another version of triseme must be rebuilt with `triseme build`",
     ),
     (
         "bundle-trailing",
-        "<dir>/m.tsm: model payload does not decode (3 trailing bytes after the model); a model written by another version of triseme must be rebuilt with `triseme build`",
+        "<dir>/m.tsm: model payload does not decode: 3 trailing bytes after the model; a model written by another version of triseme must be rebuilt with `triseme build`",
+    ),
+    (
+        "bundle-inconsistent-region",
+        "<dir>/m.tsm: the model is inconsistent: the lip region holds landmark 9999, the model has 468; rebuild it with `triseme build`",
+    ),
+    (
+        "bundle-inconsistent-mean",
+        "<dir>/m.tsm: the model is inconsistent: the mean face has 1403 values, 468 landmarks need 1404; rebuild it with `triseme build`",
     ),
     // Synthesis (`triseme synth` options on a valid model).
     ("synth-fps", "animation: fps = 0 is invalid: expected a finite number above 0"),
@@ -486,7 +494,23 @@ fn model_bundles() {
     cases.push(("bundle-trailing", header(payload.len() as u64, &payload)));
     // The payload's length depends on where the fixture corpus lies (the bundle records the
     // corpus path as given), so the truncated row shows it as `<n>`.
+    // Valid header and checksum around a model whose parts disagree (as a crafted bundle, or
+    // one assembled from two models, would): refused on loading, not at the first `assert!`.
+    let mut m = f.model.clone();
+    m.lip_region[0] = 9999;
+    cases.push(("bundle-inconsistent-region", m.to_bytes().unwrap()));
+    let mut m = f.model.clone();
+    m.mean_face.pop();
+    cases.push(("bundle-inconsistent-mean", m.to_bytes().unwrap()));
     let n = f.bytes.len() - HEADER_LEN;
+    // Valid header and checksum around a model whose parts disagree (as a crafted bundle, or
+    // one assembled from two models, would): refused on loading, not at the first `assert!`.
+    let mut m = f.model.clone();
+    m.lip_region[0] = 9999;
+    cases.push(("bundle-inconsistent-region", m.to_bytes().unwrap()));
+    let mut m = f.model.clone();
+    m.mean_face.pop();
+    cases.push(("bundle-inconsistent-mean", m.to_bytes().unwrap()));
     let mut wrong = Vec::new();
     for (row, bytes) in cases {
         let got = load_bundle_err(d, &bytes)
@@ -591,15 +615,26 @@ fn decoding_a_crafted_bundle_is_bounded() {
     check("bundle-huge-vec", shown(err, d), d);
     assert!(largest < 2 << 20 && peak < 2 << 20, "largest allocation {largest} B, peak {peak} B");
 
-    // A first String claiming just under the 1 GiB limit: bincode asks the allocator for that
-    // much zeroed memory (lazily mapped, so the process does not grow) before finding the data
-    // missing. This is the bound as it stands: MAX_PAYLOAD, whatever the file's size.
+    // A first String claiming just under the 1 GiB maximum: bincode would allocate a String's
+    // claimed length before reading it, but a small file decodes under the 16 MiB limit
+    // (`bundle::decode_limit`), so the claim is refused before any allocation.
     let claim = MAX_PAYLOAD - 64;
     let payload = [varint(claim), b"abc".to_vec()].concat();
     let (err, largest, _) = measured(|| Model::from_bytes(&header(payload.len() as u64, &payload), &origin));
     check("bundle-huge-string", shown(err.unwrap_err(), d), d);
-    assert!(largest as u64 <= MAX_PAYLOAD, "largest allocation {largest} B exceeds the limit");
-    println!("a {}-byte bundle made the decoder request {largest} bytes at once", HEADER_LEN + payload.len());
+    assert!(largest < 2 << 20, "largest allocation {largest} B");
+    // A claim under the small limit is allocated (bincode's `vec![0; len]`), but at most 16 MiB.
+    let payload = [varint((16 << 20) - 64), b"abc".to_vec()].concat();
+    let (err, largest, _) = measured(|| Model::from_bytes(&header(payload.len() as u64, &payload), &origin));
+    assert!(err.is_err());
+    assert!(largest as u64 <= triseme::bundle::decode_limit(payload.len()), "largest allocation {largest} B");
+    assert_eq!(triseme::bundle::decode_limit(payload.len()), 16 << 20);
+    assert_eq!(triseme::bundle::decode_limit(2 << 20), 256 << 20);
+    assert_eq!(triseme::bundle::decode_limit(100 << 20), MAX_PAYLOAD);
+    println!(
+        "a {}-byte bundle claiming 16 MiB − 64 made the decoder request {largest} bytes at once",
+        HEADER_LEN + payload.len()
+    );
 }
 
 // ------------------------------------------------------------------------------------------

@@ -37,7 +37,10 @@ fn a_model_reloads_bit_identically_and_damage_is_refused() {
     let mut v = bytes.clone();
     v[8..12].copy_from_slice(&(FORMAT_VERSION + 1).to_le_bytes());
     let err = Model::from_bytes(&v, "v.tsm").unwrap_err().to_string();
-    assert!(err.contains(&format!("format version {}", FORMAT_VERSION + 1)) && err.contains("rebuild"), "{err}");
+    assert!(
+        err.contains(&format!("format version {}", FORMAT_VERSION + 1)) && err.contains("rebuild"),
+        "{err}"
+    );
     // Not a model at all.
     let err =
         Model::from_bytes(b"GIF89a this is not a model, but it is long enough for a header....", "x.gif")
