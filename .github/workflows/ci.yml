@@ -67,6 +67,17 @@ jobs:
       - run: cargo xtask reproduce-table2 --check
       - run: cargo xtask build-dataset --check
 
+  fuzz-smoke:
+    runs-on: ubuntu-latest
+    steps:
+      - uses: actions/checkout@v4
+      - uses: dtolnay/rust-toolchain@stable
+      - uses: Swatinem/rust-cache@v2
+        with:
+          workspaces: ". -> target\nfuzz -> target"
+      - run: cargo install cargo-fuzz --locked --version 0.13.2
+      - run: cargo xtask fuzz --seconds 20
+
   # The same script the project's own CI machine runs.
   ci-run:
     runs-on: ubuntu-latest
