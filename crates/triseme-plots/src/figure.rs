@@ -5,6 +5,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use crate::PlotError;
@@ -170,4 +171,33 @@ pub(crate) fn panels<DB: DrawingBackend>(
     let cols = if n <= 3 { n.max(1) } else { (n as f64).sqrt().ceil() as usize };
     let rows = n.div_ceil(cols).max(1);
     area.split_evenly((rows, cols)).into_iter().take(n).collect()
+}
+
+/// One scatter panel of coordinates `i` (x) against `j` (y) over the given ranges: caption,
+/// light mesh, seven labels per axis, axes named `PREFIX n` (1-based). The manifold, cluster and
+/// trajectory figures draw their panels with it.
+pub(crate) fn pair_panel<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    caption: String,
+    (prefix, i, j): (&str, usize, usize),
+    x: (f64, f64),
+    y: (f64, f64),
+    y_label_width: u32,
+) -> Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>, DrawError> {
+    use crate::style::{caption_style, padded};
+    let mut chart = ChartBuilder::on(area)
+        .margin(8)
+        .caption(caption, caption_style())
+        .x_label_area_size(34)
+        .y_label_area_size(y_label_width)
+        .build_cartesian_2d(padded(x.0, x.1), padded(y.0, y.1))?;
+    chart
+        .configure_mesh()
+        .light_line_style(RGBColor(235, 235, 235))
+        .x_labels(7)
+        .y_labels(7)
+        .x_desc(format!("{prefix} {}", i + 1))
+        .y_desc(format!("{prefix} {}", j + 1))
+        .draw()?;
+    Ok(chart)
 }

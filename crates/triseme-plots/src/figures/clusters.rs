@@ -5,10 +5,8 @@ use plotters::prelude::*;
 use triseme_core::Matrix;
 
 use crate::PlotError;
-use crate::figure::{DrawError, Figure, panels, sealed::Draw};
-use crate::style::{
-    Check, GREY, LEGEND_HEIGHT, LegendMark, SUCCEEDING, bounds, caption_style, legend, padded, title_style,
-};
+use crate::figure::{DrawError, Figure, pair_panel, panels, sealed::Draw};
+use crate::style::{Check, GREY, LEGEND_HEIGHT, LegendMark, SUCCEEDING, bounds, legend, title_style};
 
 /// One highlighted cluster: the viseme samples of one phoneme.
 #[derive(Debug, Clone, PartialEq)]
@@ -88,20 +86,8 @@ impl Draw for ClusterFigure {
         let (x0, x1) = bounds(all().map(|r| r[i])).unwrap_or((0.0, 1.0));
         let (y0, y1) = bounds(all().map(|r| r[j])).unwrap_or((0.0, 1.0));
         for (area, cluster) in panels(&body, self.clusters.len()).iter().zip(&self.clusters) {
-            let mut chart = ChartBuilder::on(area)
-                .margin(8)
-                .caption(format!("{} ({} samples)", cluster.label, cluster.points.rows()), caption_style())
-                .x_label_area_size(34)
-                .y_label_area_size(50)
-                .build_cartesian_2d(padded(x0, x1), padded(y0, y1))?;
-            chart
-                .configure_mesh()
-                .light_line_style(RGBColor(235, 235, 235))
-                .x_labels(7)
-                .y_labels(7)
-                .x_desc(format!("{} {}", self.axis_prefix, i + 1))
-                .y_desc(format!("{} {}", self.axis_prefix, j + 1))
-                .draw()?;
+            let caption = format!("{} ({} samples)", cluster.label, cluster.points.rows());
+            let mut chart = pair_panel(area, caption, (&self.axis_prefix, i, j), (x0, x1), (y0, y1), 50)?;
             chart.draw_series(
                 self.background.iter_rows().map(|p| Circle::new((p[i], p[j]), 1, GREY.filled())),
             )?;

@@ -6,7 +6,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use triseme_core::Matrix;
 
 use crate::PlotError;
-use crate::figure::{DrawError, Figure, panels, sealed::Draw};
+use crate::figure::{DrawError, Figure, pair_panel, panels, sealed::Draw};
 use crate::style::{
     Check, LEGEND_HEIGHT, LegendMark, PointClass, bounds, caption_style, legend, padded, rgb, title_style,
 };
@@ -112,23 +112,9 @@ impl Draw for ManifoldFigure {
                 self.star.iter().flat_map(|s| s.extremities.iter().map(|e| e[j]).chain([s.centre[j]]));
             let (x0, x1) = bounds(self.points.iter_rows().map(|r| r[i]).chain(star_i)).unwrap_or((0.0, 1.0));
             let (y0, y1) = bounds(self.points.iter_rows().map(|r| r[j]).chain(star_j)).unwrap_or((0.0, 1.0));
-            let mut chart = ChartBuilder::on(area)
-                .margin(8)
-                .caption(
-                    format!("{} {} vs {} {}", self.axis_prefix, j + 1, self.axis_prefix, i + 1),
-                    caption_style(),
-                )
-                .x_label_area_size(34)
-                .y_label_area_size(50)
-                .build_cartesian_2d(padded(x0, x1), padded(y0, y1))?;
-            chart
-                .configure_mesh()
-                .light_line_style(RGBColor(235, 235, 235))
-                .x_labels(7)
-                .y_labels(7)
-                .x_desc(format!("{} {}", self.axis_prefix, i + 1))
-                .y_desc(format!("{} {}", self.axis_prefix, j + 1))
-                .draw()?;
+            let p = self.axis_prefix.as_str();
+            let caption = format!("{p} {} vs {p} {}", j + 1, i + 1);
+            let mut chart = pair_panel(area, caption, (p, i, j), (x0, x1), (y0, y1), 50)?;
             chart.draw_series(order.iter().map(|&r| {
                 let p = self.points.row(r);
                 Circle::new((p[i], p[j]), 2, rgb(self.classes[r].colour()).mix(0.75).filled())

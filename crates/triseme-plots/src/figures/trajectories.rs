@@ -5,11 +5,8 @@ use plotters::prelude::*;
 use triseme_core::Matrix;
 
 use crate::PlotError;
-use crate::figure::{DrawError, Figure, panels, sealed::Draw};
-use crate::style::{
-    Check, LEGEND_HEIGHT, LegendMark, PRECEDING, SUCCEEDING, bounds, caption_style, legend, padded,
-    title_style,
-};
+use crate::figure::{DrawError, Figure, pair_panel, panels, sealed::Draw};
+use crate::style::{Check, LEGEND_HEIGHT, LegendMark, PRECEDING, SUCCEEDING, bounds, legend, title_style};
 
 /// One triphone occurrence's path through PCA space.
 #[derive(Debug, Clone, PartialEq)]
@@ -112,23 +109,9 @@ impl Draw for TrajectoryFigure {
         for (area, &(i, j)) in panels(&body, self.pairs.len()).iter().zip(&self.pairs) {
             let (x0, x1) = bounds(rows().map(|r| r[i])).unwrap_or((0.0, 1.0));
             let (y0, y1) = bounds(rows().map(|r| r[j])).unwrap_or((0.0, 1.0));
-            let mut chart = ChartBuilder::on(area)
-                .margin(8)
-                .caption(
-                    format!("{} {} vs {} {}", self.axis_prefix, j + 1, self.axis_prefix, i + 1),
-                    caption_style(),
-                )
-                .x_label_area_size(34)
-                .y_label_area_size(56)
-                .build_cartesian_2d(padded(x0, x1), padded(y0, y1))?;
-            chart
-                .configure_mesh()
-                .light_line_style(RGBColor(235, 235, 235))
-                .x_labels(7)
-                .y_labels(7)
-                .x_desc(format!("{} {}", self.axis_prefix, i + 1))
-                .y_desc(format!("{} {}", self.axis_prefix, j + 1))
-                .draw()?;
+            let p = self.axis_prefix.as_str();
+            let caption = format!("{p} {} vs {p} {}", j + 1, i + 1);
+            let mut chart = pair_panel(area, caption, (p, i, j), (x0, x1), (y0, y1), 56)?;
             for t in &self.trajectories {
                 let xy = |r: usize| (t.points.get(r, i), t.points.get(r, j));
                 let s = t.centre_start;
