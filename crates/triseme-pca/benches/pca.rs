@@ -12,9 +12,7 @@ use triseme_pca::{Pca, PcaParams};
 #[path = "../tests/it/npy.rs"]
 mod npy;
 
-#[path = "../tests/it/regions.rs"]
-mod regions;
-use regions::{LIPS9, LOWER_FACE};
+use triseme_registration::regions::{LIPS9_INDICES as LIPS9, LOWER_FACE_INDICES as LOWER_FACE};
 
 fn rows(indices: &[usize]) -> Vec<Vec<f64>> {
     let dir = npy::fixture_dir();

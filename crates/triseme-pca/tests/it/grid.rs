@@ -14,7 +14,9 @@ use crate::npy;
 
 const CS: [f64; 3] = [360.0, 288.0, 360.0];
 
-use crate::regions::{LIPS, LIPS9, LOWER_FACE, STABLE};
+use triseme_registration::regions::{
+    LIPS_INDICES as LIPS, LIPS9_INDICES as LIPS9, LOWER_FACE_INDICES as LOWER_FACE, STABLE_INDICES as STABLE,
+};
 
 fn pixel(seq: &LandmarkSeq, t: usize, p: usize) -> [f64; 3] {
     let q = seq.point(t, p);

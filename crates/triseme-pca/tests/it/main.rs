@@ -5,7 +5,6 @@ mod grid;
 mod npy;
 mod planted;
 mod properties;
-mod regions;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
