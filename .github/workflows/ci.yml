@@ -47,6 +47,7 @@ jobs:
           - triseme-render
           - triseme-plots
           - triseme-view
+          - triseme-testdata
           - triseme
           - triseme-cli
           - xtask

@@ -9,8 +9,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use triseme_pca::{Pca, PcaParams};
 
 #[allow(dead_code)]
-#[path = "../tests/it/npy.rs"]
-mod npy;
+use triseme_testdata as npy;
 
 use triseme_registration::regions::{LIPS9_INDICES as LIPS9, LOWER_FACE_INDICES as LOWER_FACE};
 

@@ -5,8 +5,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use triseme_registration::{Registrar, RegistrationConfig};
 
 #[allow(dead_code)]
-#[path = "../tests/it/npy.rs"]
-mod npy;
+use triseme_testdata as npy;
 
 fn corpus() -> Vec<(String, triseme_core::LandmarkSeq)> {
     let dir = npy::fixture_dir();

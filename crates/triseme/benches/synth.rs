@@ -20,12 +20,13 @@
 //! Run: `cargo bench -p triseme --bench synth` (add `-- --measurement-time 2` to shorten).
 
 use std::hint::black_box;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use triseme::synth::DEFAULT_AVERAGE;
 use triseme::{BuildConfig, Corpus, Model, Quiet, RuleKind, SynthOptions, Synthesizer};
 use triseme_core::{Alignment, PhoneSegment};
+use triseme_testdata::{shared_dir as grid_dir, utterances as manifest_names, workspace_root};
 
 /// Held-out rows at the end of the GRID manifest (project-wide split).
 const HELD_OUT: usize = 100;
@@ -40,23 +41,6 @@ struct Setup {
     bundle: PathBuf,
     short: Alignment,
     long: Alignment,
-}
-
-fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn grid_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("TRISEME_GRID_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| workspace_root().join("../shared/data/grid-s1"));
-    dir.join("manifest.tsv").is_file().then_some(dir)
-}
-
-/// Utterance names in manifest order (first column, header skipped).
-fn manifest_names(dir: &Path) -> Vec<String> {
-    let text = std::fs::read_to_string(dir.join("manifest.tsv")).expect("read manifest.tsv");
-    text.lines().skip(1).filter_map(|l| l.split('\t').next()).map(str::to_owned).collect()
 }
 
 /// `parts` placed one after another, each shifted to start where the previous one ended.

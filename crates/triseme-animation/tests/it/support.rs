@@ -102,29 +102,16 @@ impl LinearBasis for StubBasis {
     }
 }
 
-/// The bundled 42-utterance subset (always present).
-pub fn fixture_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/grid-s1")
-}
+pub use triseme_testdata::{fixture_dir, utterances};
 
-/// The full shared data set: `$TRISEME_GRID_DIR`, else `<workspace>/../shared/data/grid-s1`;
-/// `None` (after printing that the test skips it) when absent.
+/// The full shared data set (`triseme_testdata::shared_dir`); `None`, after printing that the
+/// test skips it, when absent.
 pub fn shared_grid_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("TRISEME_GRID_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/grid-s1"));
-    if dir.join("manifest.tsv").is_file() {
-        Some(dir)
-    } else {
-        println!("skipped: GRID data not found at {} (set TRISEME_GRID_DIR)", dir.display());
-        None
+    let dir = triseme_testdata::shared_dir();
+    if dir.is_none() {
+        println!("skipped: GRID data not found (set TRISEME_GRID_DIR)");
     }
-}
-
-/// Utterance ids of a GRID folder, in manifest order.
-pub fn utterances(dir: &Path) -> Vec<String> {
-    let text = std::fs::read_to_string(dir.join("manifest.tsv")).expect("manifest.tsv");
-    text.lines().skip(1).filter_map(|l| l.split('\t').next()).map(str::to_owned).collect()
+    dir
 }
 
 /// IEEE half → single precision.

@@ -1,6 +1,6 @@
 //! Shared helpers: the parsed dictionary (once per test binary), GRID loading, small builders.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::OnceLock;
 
 use triseme_core::{Alignment, PhoneSegment, Phoneme, WordSegment};
@@ -15,25 +15,7 @@ pub fn dict() -> &'static Dictionary {
     DICT.get_or_init(Dictionary::cmudict)
 }
 
-/// The bundled subset `fixtures/grid-s1` (always present).
-pub fn fixture_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/grid-s1")
-}
-
-/// The full GRID dev set: `$TRISEME_GRID_DIR`, else `<workspace>/../shared/data/grid-s1`;
-/// `None` (and the caller prints that it skipped) when absent.
-pub fn shared_grid_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("TRISEME_GRID_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/grid-s1"));
-    dir.join("manifest.tsv").is_file().then_some(dir)
-}
-
-/// Utterance ids in manifest order.
-pub fn manifest_ids(dir: &Path) -> Vec<String> {
-    let text = std::fs::read_to_string(dir.join("manifest.tsv")).expect("manifest.tsv is readable");
-    text.lines().skip(1).filter_map(|l| l.split('\t').next()).map(str::to_owned).collect()
-}
+pub use triseme_testdata::{fixture_dir, shared_dir as shared_grid_dir, utterances as manifest_ids};
 
 /// Every utterance's phones and words, in manifest order.
 pub fn load_grid(dir: &Path) -> Vec<(String, Utterance)> {

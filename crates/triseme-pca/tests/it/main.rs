@@ -2,7 +2,7 @@
 
 mod errors;
 mod grid;
-mod npy;
+use triseme_testdata as npy;
 mod planted;
 mod properties;
 

@@ -6,7 +6,7 @@
 mod errors;
 mod gaps;
 mod grid;
-mod npy;
+use triseme_testdata as npy;
 mod planted;
 mod regions;
 
