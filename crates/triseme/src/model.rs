@@ -129,12 +129,7 @@ impl Model {
     /// Loads a model bundle, checking magic, version, length and checksum, then that its parts
     /// agree ([`Model::validate`]).
     pub fn load(path: &Path) -> Result<Model, Error> {
-        let model: Model = bundle::read(path)?;
-        model.validate().map_err(|reason| bundle::BundleError::Inconsistent {
-            path: path.display().to_string(),
-            reason,
-        })?;
-        Ok(model)
+        bundle::read::<Model>(path)?.checked(&path.display().to_string())
     }
 
     /// The model as bundle bytes.
@@ -144,11 +139,15 @@ impl Model {
 
     /// A model from bundle bytes; `origin` names them in errors.
     pub fn from_bytes(bytes: &[u8], origin: &str) -> Result<Model, Error> {
-        let model: Model = bundle::decode(bytes, origin)?;
-        model
-            .validate()
-            .map_err(|reason| bundle::BundleError::Inconsistent { path: origin.to_owned(), reason })?;
-        Ok(model)
+        bundle::decode::<Model>(bytes, origin)?.checked(origin)
+    }
+
+    /// `self` if [`Model::validate`] passes, else the bundle error naming `origin`.
+    fn checked(self, origin: &str) -> Result<Model, Error> {
+        match self.validate() {
+            Ok(()) => Ok(self),
+            Err(reason) => Err(bundle::BundleError::Inconsistent { path: origin.to_owned(), reason }.into()),
+        }
     }
 
     /// Checks that the parts agree with each other: point counts, region indices, PCA and
