@@ -87,6 +87,9 @@ libfuzzer_sys::fuzz_target!(|input: Input| {
         expressions,
         extra_expressions: Vec::new(),
         average: usize::from(input.average % 33),
+        // Odd averages also run the default hybrid synthesis (the fixture model has a target).
+        guide: (input.average % 2 == 1)
+            .then(|| triseme::guided::GuideOptions { average: usize::from(input.average % 33), ..triseme::synth::DEFAULT_GUIDE }),
     };
     let synth = &synthesizers()[usize::from(input.rule) % RuleKind::ALL.len()];
     if let Ok(out) = synth.synthesize(&alignment, &options) {

@@ -40,15 +40,18 @@ pub(crate) fn synth(args: SynthArgs, bars: &Bars) -> Result<()> {
             triseme_formats::TextGridFormat::Long,
         )?;
     }
-    let options = SynthOptions {
+    let synth = Synthesizer::new(&model, args.rule)?;
+    let mode = resolve_mode(args.synthesis, args.average, &synth, bars);
+    let mut options = SynthOptions {
         fps: args.fps.unwrap_or(config.corpus.fps),
         cutoff_hz: (!args.no_filter).then_some(args.cutoff),
         expressions: args.expressions,
-        extra_expressions: Vec::new(),
-        average: args.average,
+        ..SynthOptions::mode(mode)
     };
+    if let Some(average) = args.average {
+        options = options.with_average(average);
+    }
     let t1 = std::time::Instant::now();
-    let synth = Synthesizer::new(&model, args.rule)?;
     let result = synth.synthesize(&phones, &options)?;
     let took = t1.elapsed();
     write_animation(&model, &result.animation, &args.output)?;
@@ -63,6 +66,26 @@ pub(crate) fn synth(args: SynthArgs, bars: &Bars) -> Result<()> {
         took.as_secs_f64() * 1e3
     ));
     Ok(())
+}
+
+/// The synthesis method: `--synthesis`, else `paper` for `--average 1` (the paper's setting),
+/// else `hybrid`; a model without a target predictor falls back to `averaged`, with a note.
+pub(crate) fn resolve_mode(
+    asked: Option<triseme::SynthMode>,
+    average: Option<usize>,
+    synth: &Synthesizer<'_>,
+    bars: &Bars,
+) -> triseme::SynthMode {
+    use triseme::SynthMode;
+    let mode = asked.unwrap_or(if average == Some(1) { SynthMode::Paper } else { SynthMode::Hybrid });
+    if mode == SynthMode::Hybrid && !synth.has_target() && asked.is_none() {
+        bars.note(
+            "this model has no target predictor (target.kind = \"none\", or built before format version 3): \
+             synthesising with --synthesis averaged; rebuild it for the default hybrid synthesis",
+        );
+        return SynthMode::Averaged;
+    }
+    mode
 }
 
 /// Writes an animation by the output's extension.
@@ -116,43 +139,67 @@ pub(crate) fn eval(args: EvalArgs, bars: &Bars) -> Result<()> {
             overlap[0]
         ));
     }
-    bars.stage("evaluating", None);
-    let options =
-        SynthOptions { average: args.average, cutoff_hz: Some(args.cutoff), ..SynthOptions::default() };
-    let report = triseme::eval::evaluate(&model, &corpus, &args.rules, &options)?;
+    let report = run_eval(&model, &corpus, &args, bars)?;
     bars.finish();
     let mut out = String::new();
     out.push_str(&format!(
-        "{} utterances, {} frames; aligned reference frame, image plane (px)\n",
+        "{} utterances, {} frames; aligned reference frame, 3-D (px)\n",
         report.utterances.len(),
         report.pooled.values().next().map_or(0, |m| m.frames)
     ));
-    out.push_str(&format!(
-        "{:<12} {:>10} {:>10} {:>12} {:>10}\n",
-        "method", "LVE px²", "lip px", "lower px", "open r"
-    ));
-    let order: Vec<String> = args
-        .rules
-        .iter()
-        .map(|r| r.name().to_owned())
-        .chain(["keyframes".into(), "mean-face".into()])
-        .collect();
-    for m in &order {
+    let header = format!(
+        "{:<14} {:>8} {:>8} {:>9} {:>7} {:>6} {:>6} {:>7} {:>6}\n",
+        "method", "LVE px²", "lip px", "lower px", "open r", "amp", "speed", "closure", "reach"
+    );
+    out.push_str(&header);
+    let fmt = |v: f64, w: usize| if v.is_finite() { format!("{v:>w$.3}") } else { format!("{:>w$}", "n/a") };
+    let row = |name: &str, x: &triseme::eval::Metrics| {
+        format!(
+            "{:<14} {} {} {} {} {} {} {} {}\n",
+            name,
+            fmt(x.lve, 8),
+            fmt(x.lip_error, 8),
+            fmt(x.lower_face_error, 9),
+            fmt(x.opening_correlation, 7),
+            fmt(x.amplitude, 6),
+            fmt(x.speed, 6),
+            fmt(x.bilabial_closure, 7),
+            fmt(x.open_vowel_reach, 6)
+        )
+    };
+    for m in &report.order {
         if let Some(x) = report.pooled.get(m) {
-            out.push_str(&format!(
-                "{:<12} {:>10.3} {:>10.3} {:>12.3} {:>10.3}\n",
-                m, x.lve, x.lip_error, x.lower_face_error, x.opening_correlation
-            ));
+            out.push_str(&row(m, x));
+        }
+    }
+    if args.bootstrap > 0 {
+        let reference = report.order.iter().find(|m| *m == "window-mlp").map(String::as_str);
+        out.push_str(&format!(
+            "95 % bootstrap intervals over utterances ({} resamples, seed 0){}:\n",
+            args.bootstrap,
+            if reference.is_some() { "; LVE ratio to window-mlp, paired" } else { "" }
+        ));
+        for m in &report.order {
+            if let Some(ci) = triseme::eval::bootstrap(&report, m, reference, args.bootstrap, 0) {
+                let iv = |i: triseme::eval::Interval| format!("[{:.3}, {:.3}]", i.low, i.high);
+                out.push_str(&format!(
+                    "{:<14} LVE {} r {} amp {} speed {} closure {}{}\n",
+                    m,
+                    iv(ci.lve),
+                    iv(ci.opening_correlation),
+                    iv(ci.amplitude),
+                    iv(ci.speed),
+                    iv(ci.bilabial_closure),
+                    ci.lve_ratio.map(|r| format!(" ratio {}", iv(r))).unwrap_or_default()
+                ));
+            }
         }
     }
     if args.per_utterance {
         for u in &report.utterances {
-            for m in &order {
+            for m in &report.order {
                 if let Some(x) = u.methods.get(m) {
-                    out.push_str(&format!(
-                        "{:<8} {:<12} {:>10.3} {:>10.3} {:>12.3} {:>10.3}\n",
-                        u.name, m, x.lve, x.lip_error, x.lower_face_error, x.opening_correlation
-                    ));
+                    out.push_str(&format!("{:<8} {}", u.name, row(m, x)));
                 }
             }
         }
@@ -166,6 +213,59 @@ pub(crate) fn eval(args: EvalArgs, bars: &Bars) -> Result<()> {
         about(triseme_formats::atomic::write_with(path, |w| w.write_all(text.as_bytes())), "writing", path)?;
     }
     Ok(())
+}
+
+/// The methods of `triseme eval` and their report.
+fn run_eval(
+    model: &Model,
+    corpus: &triseme::Corpus,
+    args: &EvalArgs,
+    bars: &Bars,
+) -> Result<triseme::eval::EvalReport> {
+    use triseme::eval::Method;
+    use triseme::window::{self, WindowKind};
+    let mut baselines = Vec::new();
+    for b in &args.baseline {
+        match b.to_ascii_lowercase().as_str() {
+            "window" => {
+                bars.stage("training the window baselines (ridge, MLP 2×1024)", None);
+                baselines.push(("window-ridge", window::train(model, WindowKind::ridge_baseline())?));
+                baselines.push(("window-mlp", window::train(model, WindowKind::mlp_baseline())?));
+            }
+            other => anyhow::bail!("unknown baseline {other:?} (known: window)"),
+        }
+    }
+    let synthesizers: Vec<(triseme::RuleKind, Synthesizer<'_>)> =
+        args.rules.iter().map(|&r| Synthesizer::new(model, r).map(|s| (r, s))).collect::<Result<_, _>>()?;
+    let quartet = Synthesizer::new(model, triseme::RuleKind::Quartet)?;
+    let options_for = |mode: triseme::SynthMode, synth: &Synthesizer<'_>| {
+        let mode = resolve_mode(Some(mode), args.average, synth, bars);
+        let o = SynthOptions { cutoff_hz: Some(args.cutoff), ..SynthOptions::mode(mode) };
+        match args.average {
+            Some(a) => o.with_average(a),
+            None => o,
+        }
+    };
+    let modes =
+        if args.synthesis.is_empty() { vec![triseme::SynthMode::Hybrid] } else { args.synthesis.clone() };
+    if modes.contains(&triseme::SynthMode::Hybrid) && !quartet.has_target() {
+        anyhow::bail!(
+            "{}: this model has no target predictor, which the hybrid synthesis needs; rebuild it with `triseme build`, or pass --synthesis averaged,paper",
+            args.model.display()
+        );
+    }
+    let mut methods: Vec<Method<'_>> =
+        synthesizers.iter().map(|(r, s)| Method::synth(r.name(), s, options_for(modes[0], s))).collect();
+    for &mode in &modes[1..] {
+        methods.push(Method::synth(mode.name(), &quartet, options_for(mode, &quartet)));
+    }
+    for (name, w) in &baselines {
+        methods.push(Method::window(*name, model, w));
+    }
+    methods.push(Method::keyframes(model));
+    methods.push(Method::mean_face(model));
+    bars.stage("evaluating", None);
+    Ok(triseme::eval::evaluate_methods(model, corpus, &methods)?)
 }
 
 pub(crate) fn embed(cmd: EmbedCommand, bars: &Bars) -> Result<()> {

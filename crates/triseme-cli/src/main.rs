@@ -197,9 +197,14 @@ struct SynthArgs {
     /// Turn the low-pass filter off.
     #[arg(long)]
     no_filter: bool,
-    /// Average this many candidates per slot (1 = the paper's single optimal sequence).
-    #[arg(long, default_value_t = triseme::synth::DEFAULT_AVERAGE)]
-    average: usize,
+    /// Synthesis method: hybrid (default: recorded units blended with the model's learned target
+    /// trajectory), averaged (the 24 best units averaged, the previous default) or paper (one
+    /// optimal triphone sequence).
+    #[arg(long, ignore_case = true)]
+    synthesis: Option<triseme::SynthMode>,
+    /// Average this many recorded units per slot (default 24; 1 without --synthesis = paper).
+    #[arg(long, value_parser = parse_average)]
+    average: Option<usize>,
     /// Apply an expression: NAME:INTENSITY@START-END (seconds); repeatable.
     #[arg(long = "expression", value_parser = triseme::synth::parse_expression_use)]
     expressions: Vec<triseme_animation::ExpressionUse>,
@@ -221,15 +226,35 @@ struct EvalArgs {
     /// Also print every utterance.
     #[arg(long)]
     per_utterance: bool,
-    /// Average this many candidates per slot (1 = the paper's single optimal sequence).
-    #[arg(long, default_value_t = triseme::synth::DEFAULT_AVERAGE)]
-    average: usize,
+    /// Synthesis methods (comma-separated): every rule runs under the first; the others run
+    /// with the quartet rule and are named after the method.
+    #[arg(long, value_delimiter = ',', ignore_case = true, default_values_t = triseme::SynthMode::ALL.to_vec())]
+    synthesis: Vec<triseme::SynthMode>,
+    /// Also train and score learned baselines on the model's own recordings: `window` = the
+    /// sliding-window regressors (ridge, 11-frame input; MLP 2×1024, 15-frame input), after
+    /// Taylor et al. 2017.
+    #[arg(long, value_delimiter = ',')]
+    baseline: Vec<String>,
+    /// Bootstrap resamples of the utterances for the 95 % intervals (0 = none).
+    #[arg(long, default_value_t = 1000)]
+    bootstrap: usize,
+    /// Average this many recorded units per slot (default 24).
+    #[arg(long, value_parser = parse_average)]
+    average: Option<usize>,
     /// Low-pass cut-off in Hz.
     #[arg(long, default_value_t = triseme_animation_default_cutoff())]
     cutoff: f64,
     /// Write the full report as JSON.
     #[arg(long)]
     json: Option<PathBuf>,
+}
+
+/// `--average`: a whole number of units, at least 1.
+fn parse_average(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(n) if n >= 1 => Ok(n),
+        _ => Err(format!("{s:?} is not a number of units ≥ 1 (1 = the paper's single optimal sequence)")),
+    }
 }
 
 fn triseme_animation_default_cutoff() -> f64 {

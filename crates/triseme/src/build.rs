@@ -54,6 +54,8 @@ pub struct BuildReport {
     pub fallback_pit: Vec<Phoneme>,
     /// Triphones in the database.
     pub triphones: usize,
+    /// The target predictor trained (`mlp`, `ridge`), if any.
+    pub target: Option<String>,
     /// Seconds per stage.
     pub seconds: Vec<(&'static str, f64)>,
 }
@@ -475,8 +477,52 @@ pub fn build(
         db,
         expressions,
         durations,
+        target: None,
     };
+    let model = train_target(model, config, progress, &mut report)?;
+    lap(&mut report, "target predictor");
     Ok((model, report))
+}
+
+/// Trains the `[target]` predictor of guided synthesis on the model's own recordings.
+fn train_target(
+    mut model: Model,
+    config: &BuildConfig,
+    progress: &dyn Progress,
+    report: &mut BuildReport,
+) -> Result<Model, Error> {
+    use crate::config::TargetKind;
+    use crate::window::{self, WindowKind};
+    let t = &config.target;
+    let kinds: Vec<WindowKind> = match t.kind {
+        TargetKind::None => return Ok(model),
+        TargetKind::Ridge => vec![WindowKind::Ridge { input_frames: t.input_frames }],
+        TargetKind::Mlp => (0..t.seeds as u64)
+            .map(|seed| WindowKind::Mlp {
+                input_frames: t.input_frames,
+                config: triseme_window::MlpConfig {
+                    hidden: t.hidden,
+                    alpha: t.alpha,
+                    max_epochs: t.max_epochs,
+                    seed,
+                    ..triseme_window::MlpConfig::default()
+                },
+            })
+            .collect(),
+    };
+    progress.stage("target predictor", Some(kinds.len() as u64));
+    let mut trained = Vec::with_capacity(kinds.len());
+    for kind in kinds {
+        trained.push(window::train(&model, kind)?);
+        progress.advance(1);
+    }
+    report.target = Some(format!("{:?}", t.kind).to_lowercase());
+    model.target = Some(if trained.len() == 1 {
+        trained.pop().expect("one")
+    } else {
+        triseme_window::WindowModel::Ensemble(trained)
+    });
+    Ok(model)
 }
 
 /// Median over frames and stable landmarks of the image-plane (x, y) distance to the

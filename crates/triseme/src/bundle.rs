@@ -24,8 +24,11 @@ use sha2::{Digest, Sha256};
 
 /// The first eight bytes of every bundle.
 pub const MAGIC: [u8; 8] = *b"TRISEME\x1a";
-/// The bundle format this build writes and reads.
-pub const FORMAT_VERSION: u32 = 2;
+/// The bundle format this build writes. Version 3 appends the learned target trajectory
+/// predictor after the version-2 model; version 2 is still read ([`READ_VERSIONS`]).
+pub const FORMAT_VERSION: u32 = 3;
+/// Every bundle format this build reads.
+pub const READ_VERSIONS: [u32; 2] = [2, 3];
 /// Size of the fixed header.
 pub const HEADER_LEN: usize = 56;
 /// The largest payload this build decodes (and the decoder's allocation limit): 1 GiB.
@@ -61,7 +64,7 @@ pub enum BundleError {
     },
     /// Written by another format version.
     #[error(
-        "{path}: model format version {found}, this build reads version {FORMAT_VERSION}; rebuild the model with `triseme build`"
+        "{path}: model format version {found}, this build reads versions 2 and {FORMAT_VERSION}; rebuild the model with `triseme build`"
     )]
     Version {
         /// The bundle's path.
@@ -162,13 +165,19 @@ fn decode_payload<T: DeserializeOwned>(payload: &[u8]) -> Result<(T, usize), Str
     })
 }
 
-/// Encodes `value` as a complete bundle (header + payload).
+/// Encodes `value` as a complete bundle (header + payload) of the current format version.
 pub fn encode<T: Serialize>(value: &T) -> Result<Vec<u8>, BundleError> {
+    encode_version(value, FORMAT_VERSION)
+}
+
+/// Encodes `value` as a bundle that declares format `version` (for writing the payload layout
+/// of an older version, as the compatibility tests do).
+pub fn encode_version<T: Serialize>(value: &T, version: u32) -> Result<Vec<u8>, BundleError> {
     let payload =
         bincode::serde::encode_to_vec(value, config()).map_err(|e| BundleError::Encode(e.to_string()))?;
     let mut out = Vec::with_capacity(HEADER_LEN + payload.len());
     out.extend_from_slice(&MAGIC);
-    out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    out.extend_from_slice(&version.to_le_bytes());
     out.extend_from_slice(&0u32.to_le_bytes());
     out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
     out.extend_from_slice(&Sha256::digest(&payload));
@@ -176,8 +185,24 @@ pub fn encode<T: Serialize>(value: &T) -> Result<Vec<u8>, BundleError> {
     Ok(out)
 }
 
-/// Decodes a complete bundle; `path` names it in errors.
+/// Decodes a complete bundle of the current format version; `path` names it in errors.
 pub fn decode<T: DeserializeOwned>(bytes: &[u8], path: &str) -> Result<T, BundleError> {
+    decode_as(bytes, path, |v| v == FORMAT_VERSION)
+}
+
+/// The format version a bundle's header declares (`None` when the bytes are too short or
+/// not a bundle).
+pub fn version_of(bytes: &[u8]) -> Option<u32> {
+    (bytes.len() >= HEADER_LEN && bytes[0..8] == MAGIC)
+        .then(|| u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes")))
+}
+
+/// Decodes a complete bundle whose version `accept` allows; `path` names it in errors.
+pub fn decode_as<T: DeserializeOwned>(
+    bytes: &[u8],
+    path: &str,
+    accept: impl Fn(u32) -> bool,
+) -> Result<T, BundleError> {
     let path = path.to_owned();
     if bytes.len() < HEADER_LEN {
         return Err(BundleError::TooShort { path, len: bytes.len() });
@@ -187,7 +212,7 @@ pub fn decode<T: DeserializeOwned>(bytes: &[u8], path: &str) -> Result<T, Bundle
         return Err(BundleError::BadMagic { path, found });
     }
     let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
-    if version != FORMAT_VERSION {
+    if !accept(version) {
         return Err(BundleError::Version { path, found: version });
     }
     let declared = u64::from_le_bytes(bytes[16..24].try_into().expect("8 bytes"));

@@ -239,6 +239,54 @@ impl Default for VisemeConfig {
     }
 }
 
+/// `[target]`: the learned target trajectory that guides synthesis ([`crate::guided`]): a
+/// sliding-window predictor trained at build time on the triphone database's recordings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TargetConfig {
+    /// `"mlp"` (default), `"ridge"`, or `"none"` (no target: synthesis is the paper's θ/φ
+    /// lattice with averaging, and the build skips the training).
+    pub kind: TargetKind,
+    /// Input window in frames (odd).
+    pub input_frames: usize,
+    /// Hidden units per layer of the MLP.
+    pub hidden: usize,
+    /// L2 penalty of the MLP.
+    pub alpha: f64,
+    /// MLPs trained with seeds 0, 1, … and averaged.
+    pub seeds: usize,
+    /// At most this many epochs per MLP.
+    pub max_epochs: usize,
+}
+
+/// `target.kind`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TargetKind {
+    /// The two-layer MLP (ensemble of `seeds`).
+    Mlp,
+    /// Ridge regression.
+    Ridge,
+    /// No target.
+    None,
+}
+
+impl Default for TargetConfig {
+    fn default() -> Self {
+        // Three 256-unit MLPs: on the GRID validation split as accurate as one 1,024-unit MLP
+        // (the baseline) and, averaged, better, at a tenth of the training time
+        // (docs/synthesis.md).
+        TargetConfig {
+            kind: TargetKind::Mlp,
+            input_frames: 15,
+            hidden: 256,
+            alpha: 1e-2,
+            seeds: 3,
+            max_epochs: 60,
+        }
+    }
+}
+
 /// `[[expression]]`: a corpus segment that shows an expression (paper §2: expression vectors
 /// are deformations relative to the neutral face).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -268,6 +316,8 @@ pub struct BuildConfig {
     pub lle: LleConfig,
     /// `[viseme]`.
     pub viseme: VisemeConfig,
+    /// `[target]`.
+    pub target: TargetConfig,
     /// `[[expression]]` marks.
     pub expression: Vec<ExpressionMark>,
 }
@@ -341,6 +391,22 @@ impl BuildConfig {
         }
         if self.viseme.max_digit == 0 || self.viseme.max_digit > 6 {
             return invalid("viseme.max_digit", self.viseme.max_digit.to_string(), "must be 1..=6");
+        }
+        let t = &self.target;
+        if t.input_frames == 0 || t.input_frames.is_multiple_of(2) || t.input_frames > 101 {
+            return invalid("target.input_frames", t.input_frames.to_string(), "must be odd, 1..=101");
+        }
+        if t.hidden == 0 || t.hidden > 8192 {
+            return invalid("target.hidden", t.hidden.to_string(), "must be 1..=8192");
+        }
+        if !(t.alpha.is_finite() && t.alpha >= 0.0) {
+            return invalid("target.alpha", t.alpha.to_string(), "must be a number ≥ 0");
+        }
+        if t.seeds == 0 || t.seeds > 16 {
+            return invalid("target.seeds", t.seeds.to_string(), "must be 1..=16");
+        }
+        if t.max_epochs == 0 || t.max_epochs > 1000 {
+            return invalid("target.max_epochs", t.max_epochs.to_string(), "must be 1..=1000");
         }
         if !(self.viseme.weighting_exponent.is_finite() && self.viseme.weighting_exponent >= 0.0) {
             return invalid(

@@ -55,6 +55,9 @@ pub enum Error {
     /// Animation failed.
     #[error("animation: {0}")]
     Animation(triseme_animation::AnimationError),
+    /// A learned window predictor failed.
+    #[error("window predictor: {0}")]
+    Window(triseme_window::WindowError),
     /// The corpus is too small or too degenerate for a step of the build.
     #[error("{0}")]
     Insufficient(String),
@@ -79,4 +82,5 @@ from_stage!(
     Lexicon(triseme_lexicon::LexiconError),
     Align(triseme_align::AlignError),
     Animation(triseme_animation::AnimationError),
+    Window(triseme_window::WindowError),
 );

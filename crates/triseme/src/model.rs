@@ -113,6 +113,30 @@ pub struct Model {
     pub expressions: Vec<triseme_animation::Expression>,
     /// Phone durations learned from the corpus alignments, for synthesis from text.
     pub durations: triseme_lexicon::DurationModel,
+    /// The learned target trajectory predictor of guided synthesis (`[target]` in the build
+    /// configuration; `None` for `kind = "none"` and for version-2 bundles). Stored after the
+    /// version-2 payload (format version 3), so it is not part of this struct's own encoding.
+    #[serde(skip)]
+    pub target: Option<triseme_window::WindowModel>,
+}
+
+/// The version-3 payload: the version-2 model followed by the target predictor.
+#[derive(Serialize)]
+struct PayloadRef<'a> {
+    model: &'a Model,
+    target: &'a Option<triseme_window::WindowModel>,
+}
+
+#[derive(Deserialize)]
+struct Payload {
+    model: Model,
+    target: Option<triseme_window::WindowModel>,
+}
+
+impl Payload {
+    fn into_model(self) -> Model {
+        Model { target: self.target, ..self.model }
+    }
 }
 
 impl Model {
@@ -123,23 +147,38 @@ impl Model {
 
     /// Saves the model as a bundle, atomically.
     pub fn save(&self, path: &Path) -> Result<(), Error> {
-        Ok(bundle::write(path, self)?)
+        let bytes = self.to_bytes()?;
+        triseme_formats::atomic::write_with(path, |w| w.write_all(&bytes))
+            .map_err(|source| bundle::BundleError::Io { path: path.display().to_string(), source })?;
+        Ok(())
     }
 
     /// Loads a model bundle, checking magic, version, length and checksum, then that its parts
     /// agree ([`Model::validate`]).
     pub fn load(path: &Path) -> Result<Model, Error> {
-        bundle::read::<Model>(path)?.checked(&path.display().to_string())
+        let bytes = std::fs::read(path)
+            .map_err(|source| bundle::BundleError::Io { path: path.display().to_string(), source })?;
+        Model::from_bytes(&bytes, &path.display().to_string())
     }
 
-    /// The model as bundle bytes.
+    /// The model as bundle bytes (current format version).
     pub fn to_bytes(&self) -> Result<Vec<u8>, Error> {
-        Ok(bundle::encode(self)?)
+        Ok(bundle::encode(&PayloadRef { model: self, target: &self.target })?)
     }
 
-    /// A model from bundle bytes; `origin` names them in errors.
+    /// The model as a version-2 bundle (without the target predictor): what builds before
+    /// format version 3 wrote; for compatibility tests.
+    pub fn to_bytes_v2(&self) -> Result<Vec<u8>, Error> {
+        Ok(bundle::encode_version(self, 2)?)
+    }
+
+    /// A model from bundle bytes of any readable version; `origin` names them in errors.
     pub fn from_bytes(bytes: &[u8], origin: &str) -> Result<Model, Error> {
-        bundle::decode::<Model>(bytes, origin)?.checked(origin)
+        let model = match bundle::version_of(bytes) {
+            Some(2) => bundle::decode_as::<Model>(bytes, origin, |v| v == 2)?,
+            _ => bundle::decode::<Payload>(bytes, origin)?.into_model(),
+        };
+        model.checked(origin)
     }
 
     /// `self` if [`Model::validate`] passes, else the bundle error naming `origin`.

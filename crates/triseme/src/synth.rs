@@ -95,19 +95,106 @@ pub struct SynthOptions {
     /// neighbours). 1 is the paper's single optimal sequence; the default
     /// ([`DEFAULT_AVERAGE`]) trades the paper's single recorded instance for a lower error.
     pub average: usize,
+    /// Trajectory-guided selection ([`crate::guided`]); needs a synthesizer with a window
+    /// predictor ([`Synthesizer::with_window`]). `None` is the θ/φ selection of the paper.
+    pub guide: Option<crate::guided::GuideOptions>,
 }
 
 impl Default for SynthOptions {
+    /// The default synthesis, [`SynthMode::Hybrid`].
     fn default() -> Self {
-        SynthOptions {
+        SynthOptions::mode(SynthMode::Hybrid)
+    }
+}
+
+/// The synthesis methods (`--synthesis`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SynthMode {
+    /// The default: the paper's lattice with the 24 best units per slot averaged, blended with
+    /// the model's learned target trajectory, liveliness restored and bilabials closed
+    /// ([`DEFAULT_GUIDE`], `docs/synthesis.md`).
+    Hybrid,
+    /// The previous default: the 24 best units per slot averaged (no target).
+    Averaged,
+    /// The paper as published: one optimal triphone sequence (`--average 1`).
+    Paper,
+}
+
+impl SynthMode {
+    /// All three, in a fixed order.
+    pub const ALL: [SynthMode; 3] = [SynthMode::Hybrid, SynthMode::Averaged, SynthMode::Paper];
+
+    /// The name used on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            SynthMode::Hybrid => "hybrid",
+            SynthMode::Averaged => "averaged",
+            SynthMode::Paper => "paper",
+        }
+    }
+}
+
+impl std::fmt::Display for SynthMode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for SynthMode {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        SynthMode::ALL
+            .into_iter()
+            .find(|m| m.name().eq_ignore_ascii_case(s.trim()))
+            .ok_or_else(|| format!("unknown synthesis {s:?} (expected hybrid, averaged or paper)"))
+    }
+}
+
+impl SynthOptions {
+    /// The options of one synthesis method at the default frame rate and cut-off.
+    pub fn mode(mode: SynthMode) -> SynthOptions {
+        let base = SynthOptions {
             fps: triseme_animation::DEFAULT_FPS,
             cutoff_hz: Some(DEFAULT_CUTOFF_HZ),
             expressions: Vec::new(),
             extra_expressions: Vec::new(),
             average: DEFAULT_AVERAGE,
+            guide: None,
+        };
+        match mode {
+            SynthMode::Hybrid => SynthOptions { guide: Some(DEFAULT_GUIDE), ..base },
+            SynthMode::Averaged => base,
+            SynthMode::Paper => SynthOptions { average: 1, ..base },
         }
     }
+
+    /// Sets the units averaged per slot (in the hybrid mode too).
+    pub fn with_average(mut self, average: usize) -> SynthOptions {
+        self.average = average;
+        if let Some(g) = &mut self.guide {
+            g.average = average;
+        }
+        self
+    }
 }
+
+/// The hybrid synthesis's settings, chosen on a validation split of the GRID dev data
+/// (`docs/synthesis.md`): the paper's lattice's 24 best units per slot, 35 % units and 65 % the
+/// target trajectory, coefficients scaled by 1.06, 0.25 of the detail added back, bilabials
+/// pulled 70 % of the way to their closed shape.
+pub const DEFAULT_GUIDE: crate::guided::GuideOptions = crate::guided::GuideOptions {
+    candidates: 200,
+    target: 1.0,
+    theta: 1.0,
+    join: 0.2,
+    average: DEFAULT_AVERAGE,
+    blend: 0.35,
+    gain: 1.06,
+    guided: false,
+    detail: 0.25,
+    closure: 0.7,
+};
 
 /// The result of one synthesis.
 #[derive(Debug, Clone)]
@@ -124,6 +211,8 @@ pub struct Synthesizer<'m> {
     rule: AnyRule,
     table: CostTable,
     mean_face: Vec<f32>,
+    window: Option<std::borrow::Cow<'m, triseme_window::WindowModel>>,
+    closed: Vec<(Phoneme, Vec<f64>)>,
 }
 
 impl std::fmt::Debug for Synthesizer<'_> {
@@ -149,7 +238,21 @@ impl<'m> Synthesizer<'m> {
         let rule = rule_for(model, rule)?;
         let table = CostTable::new(&model.db, &rule)?;
         let mean_face = model.mean_face.iter().map(|&v| v as f32).collect();
-        Ok(Synthesizer { model, rule, table, mean_face })
+        let closed = crate::guided::closed_shapes(&model.db);
+        let window = model.target.as_ref().map(std::borrow::Cow::Borrowed);
+        Ok(Synthesizer { model, rule, table, mean_face, window, closed })
+    }
+
+    /// The same synthesizer with another learned target trajectory (by default the model's
+    /// own, [`Model::target`]).
+    pub fn with_window(mut self, window: triseme_window::WindowModel) -> Synthesizer<'m> {
+        self.window = Some(std::borrow::Cow::Owned(window));
+        self
+    }
+
+    /// Whether a target predictor is available (hybrid synthesis needs one).
+    pub fn has_target(&self) -> bool {
+        self.window.is_some()
     }
 
     /// The rule in use.
@@ -157,12 +260,16 @@ impl<'m> Synthesizer<'m> {
         &self.rule
     }
 
+    /// The optimal selection (the paper's shortest path) for `alignment`.
+    pub fn select(&self, alignment: &Alignment) -> Result<Selection, Error> {
+        Ok(Selector::with_table(&self.model.db, &self.rule, &self.table)?.select_alignment(alignment)?)
+    }
+
     /// Synthesises `alignment`: its phones become target triphones (SIL beyond the ends), the
     /// optimal candidates are time-warped onto its timing, filtered, reconstructed into the
     /// full face and given the requested expressions.
     pub fn synthesize(&self, alignment: &Alignment, options: &SynthOptions) -> Result<Synthesis, Error> {
-        let selection =
-            Selector::with_table(&self.model.db, &self.rule, &self.table)?.select_alignment(alignment)?;
+        let selection = self.select(alignment)?;
         let coefficients = self.coefficients(alignment, &selection, options)?;
         let basis = &self.model.face_pca;
         let face = FaceLayout { mean_face: &self.mean_face, region: &self.model.face_region };
@@ -193,12 +300,89 @@ impl<'m> Synthesizer<'m> {
         options: &SynthOptions,
     ) -> Result<Matrix, Error> {
         let db = &self.model.db;
-        let ranked = self.ranked_units(selection, options.average.max(1))?;
         let timeline =
             triseme_animation::Timeline::covering(alignment.start(), alignment.end(), options.fps)?;
+        let mut guide_target = None;
+        let ranked = match (&options.guide, &self.window) {
+            (Some(guide), Some(window)) => {
+                let model_fps = db.utterances().first().map_or(options.fps, |u| u.fps());
+                let target = crate::window::predict(
+                    window.as_ref(),
+                    model_fps,
+                    alignment,
+                    timeline.start(),
+                    options.fps,
+                    timeline.frames(),
+                )?;
+                let ranked = if guide.guided {
+                    let selector = Selector::with_table(db, &self.rule, &self.table)?;
+                    crate::guided::ranked_units(
+                        db,
+                        &selector,
+                        alignment,
+                        &target,
+                        timeline.start(),
+                        options.fps,
+                        guide,
+                    )?
+                } else {
+                    self.ranked_units(selection, guide.average.max(1))?
+                };
+                guide_target = Some((target, *guide));
+                ranked
+            }
+            (Some(_), None) => {
+                return Err(Error::Insufficient(
+                    "this model has no target predictor, which hybrid synthesis needs (it was built with \
+                     `target.kind = \"none\"` or by a triseme before format version 3): rebuild it with \
+                     `triseme build`, or synthesise with `--synthesis averaged` or `--synthesis paper`"
+                        .into(),
+                ));
+            }
+            (None, _) => self.ranked_units(selection, options.average.max(1))?,
+        };
+        let mut out = self.average_compositions(alignment, &ranked, &timeline)?;
+        if let Some((target, guide)) = &guide_target {
+            let a = guide.blend;
+            out.as_mut_slice()
+                .iter_mut()
+                .zip(target.as_slice())
+                .for_each(|(o, t)| *o = a * *o + (1.0 - a) * t);
+        }
+        if let Some(cutoff_hz) = options.cutoff_hz {
+            LowPass { cutoff_hz, ..LowPass::default() }.apply(&mut out, options.fps)?;
+        }
+        if let Some((_, guide)) = &guide_target {
+            if guide.gain != 1.0 {
+                out.as_mut_slice().iter_mut().for_each(|v| *v *= guide.gain);
+            }
+            crate::guided::add_detail(&mut out, guide.detail);
+            crate::guided::apply_closure(
+                &mut out,
+                alignment,
+                &self.closed,
+                timeline.start(),
+                options.fps,
+                guide.closure,
+            );
+        }
+        Ok(out)
+    }
+
+    /// The mean of the compositions of rank 0, 1, … of `ranked` (one list per slot). A slot
+    /// with fewer units than the longest list cycles through its own, so each of its units
+    /// gets (nearly) the same weight — not the last-ranked one all the remaining ranks.
+    fn average_compositions(
+        &self,
+        alignment: &Alignment,
+        ranked: &[Vec<Unit>],
+        timeline: &triseme_animation::Timeline,
+    ) -> Result<Matrix, Error> {
+        let db = &self.model.db;
+        let ranks = ranked.iter().map(Vec::len).max().unwrap_or(1).max(1);
         let mut sum: Option<Matrix> = None;
-        for rank in 0..ranked.iter().map(Vec::len).max().unwrap_or(1) {
-            let units: Vec<Unit> = ranked.iter().map(|r| r[rank.min(r.len() - 1)]).collect();
+        for rank in 0..ranks {
+            let units: Vec<Unit> = ranked.iter().map(|r| r[rank % r.len()]).collect();
             // The chosen entries' frames, cut out of their recordings (kept alive for the tracks).
             let cuts: Vec<Option<(Matrix, f64, f64)>> = units
                 .iter()
@@ -228,18 +412,14 @@ impl<'m> Synthesizer<'m> {
                 choices.push(choice);
             }
             let composition = Composition::new(alignment, choices, db.dim())?;
-            let rendered = composition.render(&timeline)?;
+            let rendered = composition.render(timeline)?;
             match &mut sum {
                 None => sum = Some(rendered),
                 Some(s) => s.as_mut_slice().iter_mut().zip(rendered.as_slice()).for_each(|(a, b)| *a += b),
             }
         }
         let mut out = sum.expect("at least one rank");
-        let ranks = ranked.iter().map(Vec::len).max().unwrap_or(1) as f64;
-        out.as_mut_slice().iter_mut().for_each(|v| *v /= ranks);
-        if let Some(cutoff_hz) = options.cutoff_hz {
-            LowPass { cutoff_hz, ..LowPass::default() }.apply(&mut out, options.fps)?;
-        }
+        out.as_mut_slice().iter_mut().for_each(|v| *v /= ranks as f64);
         Ok(out)
     }
 

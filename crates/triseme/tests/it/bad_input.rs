@@ -120,7 +120,7 @@ pub const EXPECTED: &[(&str, &str)] = &[
     ),
     (
         "bundle-version",
-        "<dir>/m.tsm: model format version 3, this build reads version 2; rebuild the model with `triseme build`",
+        "<dir>/m.tsm: model format version 4, this build reads versions 2 and 3; rebuild the model with `triseme build`",
     ),
     (
         "bundle-truncated",

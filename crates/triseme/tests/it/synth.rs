@@ -156,3 +156,64 @@ fn text_and_expressions() {
     assert!(triseme::synth::parse_expression_use("smile@0.5").is_err());
     assert!(triseme::synth::parse_expression_use("smile:1@2-1").is_err());
 }
+
+#[test]
+fn the_three_synthesis_methods_differ_and_each_is_deterministic() {
+    use triseme::SynthMode;
+    let m = model();
+    assert!(m.target.is_some(), "the default build trains the target predictor");
+    let utt = triseme::corpus::read_alignment(
+        &crate::fixture_corpus().join("utterances/bbal7s.TextGrid"),
+        "phones",
+    )
+    .unwrap()
+    .0;
+    let synth = Synthesizer::new(m, RuleKind::Quartet).unwrap();
+    assert!(synth.has_target());
+    let run = |mode: SynthMode| synth.synthesize(&utt, &SynthOptions::mode(mode)).unwrap().animation.frames;
+    let (h, a, p) = (run(SynthMode::Hybrid), run(SynthMode::Averaged), run(SynthMode::Paper));
+    assert_eq!(h, run(SynthMode::Hybrid), "hybrid: same input, same output");
+    assert_ne!(h, a);
+    assert_ne!(a, p);
+    assert!(h.as_slice().iter().all(|v| v.is_finite()));
+    // The default is the hybrid synthesis.
+    assert_eq!(synth.synthesize(&utt, &SynthOptions::default()).unwrap().animation.frames, h);
+    assert_eq!("PAPER".parse::<SynthMode>().unwrap(), SynthMode::Paper);
+    assert!("fast".parse::<SynthMode>().unwrap_err().contains("hybrid, averaged or paper"));
+}
+
+#[test]
+fn a_version_2_bundle_loads_without_a_target_and_says_what_hybrid_needs() {
+    let m = model();
+    let v2 = m.to_bytes_v2().unwrap();
+    assert_eq!(triseme::bundle::version_of(&v2), Some(2));
+    let old = Model::from_bytes(&v2, "old.tsm").unwrap();
+    assert!(old.target.is_none());
+    assert_eq!(Model { target: None, ..m.clone() }, old);
+    // The current version keeps the target bit for bit.
+    let v3 = Model::from_bytes(&m.to_bytes().unwrap(), "new.tsm").unwrap();
+    assert_eq!(&v3, m);
+    let utt = alignment(&[(Phoneme::SIL, 0.2), (Phoneme::B, 0.1), (Phoneme::AA, 0.2), (Phoneme::SIL, 0.2)]);
+    let synth = Synthesizer::new(&old, RuleKind::Quartet).unwrap();
+    assert!(!synth.has_target());
+    let err = synth.synthesize(&utt, &SynthOptions::default()).unwrap_err().to_string();
+    assert!(err.contains("no target predictor") && err.contains("--synthesis averaged"), "{err}");
+    let ok = synth.synthesize(&utt, &SynthOptions::mode(triseme::SynthMode::Averaged)).unwrap();
+    assert!(ok.animation.frames.frames() > 0);
+}
+
+#[test]
+fn the_window_baselines_train_on_the_model_and_predict_finite_trajectories() {
+    use triseme::window::{self, WindowKind};
+    let m = model();
+    let ridge = window::train(m, WindowKind::ridge_baseline()).unwrap();
+    let utt = alignment(&[(Phoneme::SIL, 0.2), (Phoneme::B, 0.1), (Phoneme::AA, 0.2), (Phoneme::SIL, 0.2)]);
+    let pred = window::predict(&ridge, 25.0, &utt, 0.0, 60.0, 42).unwrap();
+    assert_eq!((pred.rows(), pred.cols()), (42, m.face_pca.components()));
+    assert!(pred.as_slice().iter().all(|v| v.is_finite()));
+    // Frame labels: the phone containing each frame centre, SIL outside.
+    let labels = window::frame_labels(&utt, 0.0, 10.0, 8);
+    let b = window::label_of(Phoneme::B);
+    assert_eq!(labels[2], b, "frame 2's centre 0.25 s lies in B");
+    assert_eq!(labels[7], window::label_of(Phoneme::SIL), "beyond the end");
+}
