@@ -19,8 +19,8 @@
 //!   matrix products. The first layer is a gather (the inputs are one-hot), the others are dense.
 //!
 //! Everything is deterministic: the only randomness (initialisation, validation split,
-//! shuffling) draws from a seeded `ChaCha8Rng`, and the matrix products run on one thread
-//! so that the floating-point summation order never depends on a thread count.
+//! shuffling) draws from a seeded `ChaCha8Rng`, and the matrix products' summation order does
+//! not depend on the thread count (tested: 1 and 2 threads give the same weights).
 //!
 //! This crate knows nothing about phonemes or faces: labels are `u16` indices below
 //! [`WindowSpec::labels`] (a label at or above it is "unknown": no input unit fires), targets are
@@ -456,6 +456,13 @@ pub struct Mlp {
     pub validation_r2: Vec<f64>,
 }
 
+/// The matrix products' parallelism: rayon's current pool. faer splits the *output* of a
+/// product between threads and never a sum, so every entry is computed in the same order
+/// whatever the thread count (the tests compare 1 and 2 threads bit for bit).
+fn par() -> Par {
+    Par::rayon(0)
+}
+
 fn rm(x: &[f32], r: usize, c: usize) -> MatRef<'_, f32> {
     MatRef::from_row_major_slice(x, r, c)
 }
@@ -528,13 +535,13 @@ impl Mlp {
         for row in h2.chunks_exact_mut(h) {
             row.copy_from_slice(&self.b2);
         }
-        matmul(rm_mut(&mut h2, n, h), Accum::Add, rm(&h1, n, h), rm(&self.w2, h, h), 1.0, Par::Seq);
+        matmul(rm_mut(&mut h2, n, h), Accum::Add, rm(&h1, n, h), rm(&self.w2, h, h), 1.0, par());
         h2.iter_mut().for_each(|v| *v = v.max(0.0));
         let mut out = vec![0.0f32; n * q];
         for row in out.chunks_exact_mut(q) {
             row.copy_from_slice(&self.b3);
         }
-        matmul(rm_mut(&mut out, n, q), Accum::Add, rm(&h2, n, h), rm(&self.w3, h, q), 1.0, Par::Seq);
+        matmul(rm_mut(&mut out, n, q), Accum::Add, rm(&h2, n, h), rm(&self.w3, h, q), 1.0, par());
         Forward { h1, h2, out }
     }
 
@@ -637,7 +644,7 @@ impl Mlp {
         let alpha = config.alpha as f32;
         // Gradients of layer 3.
         let mut g3 = self.w3.iter().map(|w| alpha * w * inv).collect::<Vec<f32>>();
-        matmul(rm_mut(&mut g3, h, q), Accum::Add, rm(&fw.h2, n, h).transpose(), rm(&d3, n, q), inv, Par::Seq);
+        matmul(rm_mut(&mut g3, h, q), Accum::Add, rm(&fw.h2, n, h).transpose(), rm(&d3, n, q), inv, par());
         let mut gb3 = vec![0.0f32; q];
         for row in d3.chunks_exact(q) {
             gb3.iter_mut().zip(row).for_each(|(g, d)| *g += d * inv);
@@ -658,7 +665,7 @@ impl Mlp {
             }
         });
         let mut g2 = self.w2.iter().map(|w| alpha * w * inv).collect::<Vec<f32>>();
-        matmul(rm_mut(&mut g2, h, h), Accum::Add, rm(&fw.h1, n, h).transpose(), rm(&d2, n, h), inv, Par::Seq);
+        matmul(rm_mut(&mut g2, h, h), Accum::Add, rm(&fw.h1, n, h).transpose(), rm(&d2, n, h), inv, par());
         let mut gb2 = vec![0.0f32; h];
         for row in d2.chunks_exact(h) {
             gb2.iter_mut().zip(row).for_each(|(g, d)| *g += d * inv);

@@ -131,3 +131,17 @@ fn bad_input_is_an_error() {
     let r = Ridge::fit(SPEC, &s, &[1.0]).unwrap();
     assert_eq!(r.predict(&[99, 99, 0]).unwrap().len(), 3 * 4);
 }
+
+#[test]
+fn mlp_weights_do_not_depend_on_the_thread_count() {
+    let (ls, ts) = planted(5, 30, 60, 6, 4);
+    // Wide enough that faer splits the products between threads.
+    let config = MlpConfig { hidden: 256, max_epochs: 3, batch: 128, ..MlpConfig::default() };
+    let fit = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| Mlp::fit(SPEC, &seqs(&ls, &ts), &config).unwrap())
+    };
+    let (one, two, four) = (fit(1), fit(2), fit(4));
+    assert_eq!(one, two);
+    assert_eq!(one, four);
+}

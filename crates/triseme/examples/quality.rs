@@ -13,11 +13,20 @@ use triseme::{BuildConfig, Model, Quiet, RuleKind, SynthOptions, Synthesizer};
 fn main() {
     let dir = triseme_testdata::shared_dir().expect("needs the GRID dev set (../shared/data/grid-s1)");
     let names = triseme_testdata::utterances(&dir);
-    let held: Vec<String> = names[names.len() - 100..].to_vec();
+    // SPLIT=val: the validation split (model on the first 350 rows, rows 351–400 scored; the
+    // last 100 never touched); default: the test split (first 400 / last 100).
+    let val = std::env::var("SPLIT").is_ok_and(|s| s == "val");
+    let tag = if val { "val350" } else { "400" };
+    let (held, dropped): (Vec<String>, Vec<String>) = if val {
+        (names[350..400].to_vec(), names[400..].to_vec())
+    } else {
+        (names[names.len() - 100..].to_vec(), Vec::new())
+    };
     let config = BuildConfig::default();
     let corpus = triseme::corpus::load(&dir, &config.corpus, &|| {}).expect("corpus");
+    let (corpus, _) = corpus.split(&dropped).expect("split");
     let (train, test) = corpus.split(&held).expect("split");
-    let cache = std::env::temp_dir().join("triseme-quality-400.tsm");
+    let cache = std::env::temp_dir().join(format!("triseme-quality-{tag}.tsm"));
     let model = match Model::load(&cache) {
         Ok(m) => m,
         Err(_) => {
@@ -33,7 +42,7 @@ fn main() {
     let t = Instant::now();
     let ridge = window::train(&model, WindowKind::ridge_baseline()).expect("ridge");
     eprintln!("ridge: {:.1} s", t.elapsed().as_secs_f64());
-    let mlp_cache = std::env::temp_dir().join("triseme-quality-400.mlp");
+    let mlp_cache = std::env::temp_dir().join(format!("triseme-quality-{tag}.mlp"));
     let mlp = if args.iter().any(|a| a == "--mlp") {
         let cfg = bincode::config::standard();
         match std::fs::read(&mlp_cache).ok().and_then(|b| bincode::serde::decode_from_slice(&b, cfg).ok()) {
@@ -52,11 +61,14 @@ fn main() {
     };
     // TARGET="hidden,seeds": the guide target (an ensemble of MLPs), cached; default the baseline MLP.
     let target: Option<triseme_window::WindowModel> = std::env::var("TARGET").ok().map(|spec| {
+        if spec == "model" {
+            return model.target.clone().expect("the model has a target");
+        }
         let v: Vec<usize> = spec.split(',').map(|x| x.parse().expect("TARGET")).collect();
         let (hidden, seeds) = (v[0], v[1]);
         let mut list = Vec::new();
         for seed in 0..seeds as u64 {
-            let cache = std::env::temp_dir().join(format!("triseme-quality-400-h{hidden}-s{seed}.mlp"));
+            let cache = std::env::temp_dir().join(format!("triseme-quality-{tag}-h{hidden}-s{seed}.mlp"));
             let cfg = bincode::config::standard();
             let m = match std::fs::read(&cache)
                 .ok()
