@@ -2,7 +2,9 @@
 //! `../shared/data/grid-s1`): a model on the first 400 manifest rows, the last 100 held out,
 //! every method scored by `triseme::eval` (3-D, liveliness metrics).
 //!
-//! `cargo run --release -p triseme --example quality [-- --mlp]`
+//! `cargo run --release -p triseme --example quality [-- --mlp]`; `SPLIT=val` scores the
+//! validation split (model on the first 350 rows, rows 351–400 scored), `GUIDE`, `TARGET`,
+//! `MIX` and `CUTOFF` add variants (see the code).
 
 use std::time::Instant;
 
@@ -125,8 +127,9 @@ fn main() {
         .collect();
     let mut methods = vec![
         Method::keyframes(&model),
-        Method::synth("avg24", &synth, SynthOptions::default()),
-        Method::synth("avg1", &synth, SynthOptions { average: 1, ..SynthOptions::default() }),
+        Method::synth("hybrid", &synth, SynthOptions::default()),
+        Method::synth("averaged", &synth, SynthOptions::mode(triseme::SynthMode::Averaged)),
+        Method::synth("paper", &synth, SynthOptions::mode(triseme::SynthMode::Paper)),
         Method::window("ridge", &model, &ridge),
     ];
     if let Some(m) = &mlp {
@@ -167,7 +170,11 @@ fn main() {
                 name: format!("mix{w}x{gain}"),
                 predict: Box::new(move |a, fps, n| {
                     let sel = synth.select(a)?;
-                    let u = synth.coefficients(a, &sel, &SynthOptions { fps, ..SynthOptions::default() })?;
+                    let u = synth.coefficients(
+                        a,
+                        &sel,
+                        &SynthOptions { fps, ..SynthOptions::mode(triseme::SynthMode::Averaged) },
+                    )?;
                     let t = window::predict(m, model_fps, a, a.start(), fps, n)?;
                     let mut out = u.clone();
                     out.as_mut_slice()
