@@ -7,6 +7,7 @@
 //! can depend on it without pulling in heavy dependencies.
 
 mod alignment;
+mod labels;
 mod matrix;
 mod phoneme;
 mod quartet;
@@ -14,6 +15,7 @@ mod traits;
 mod viseme;
 
 pub use alignment::{Alignment, AlignmentError, BOUNDARY_TOLERANCE, PhoneSegment, WordSegment};
+pub use labels::{LabelSet, SPOKEN_NOISE_LABELS, is_spoken_noise, sets_accepting};
 pub use matrix::{LandmarkSeq, Matrix, ShapeError};
 pub use phoneme::{Phoneme, PhonemeClass, PhonemeError, SILENCE_LABELS};
 pub use quartet::{Quartet, QuartetError};

@@ -17,6 +17,13 @@ pub struct PhonemeError {
     pub label: String,
 }
 
+impl PhonemeError {
+    /// An error for `label`.
+    pub fn new(label: impl Into<String>) -> PhonemeError {
+        PhonemeError { label: label.into() }
+    }
+}
+
 /// Broad phonetic class, used by plots and by fallbacks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub enum PhonemeClass {
@@ -178,10 +185,8 @@ phonemes! {
 
 /// Labels that aligners and corpora write for silence or non-speech, compared after
 /// trimming and lower-casing. The empty label is silence too.
-pub const SILENCE_LABELS: &[&str] = &[
-    "sil", "sp", "spn", "<sil>", "<s>", "</s>", "h#", "pau", "epi", "+nsn+", "+spn+", "+breath+", "+cough+",
-    "+noise+",
-];
+pub const SILENCE_LABELS: &[&str] =
+    &["sil", "sp", "<sil>", "<s>", "</s>", "h#", "pau", "epi", "+nsn+", "+breath+", "+cough+"];
 
 /// TIMIT spellings that are not ARPAbet symbols but name one (compared lower-case).
 const ALIASES: &[(&str, Phoneme)] =
@@ -193,6 +198,9 @@ impl Phoneme {
     /// * case-insensitive (`ah`, `Ah`, `AH`);
     /// * one trailing stress digit `0`, `1` or `2` is stripped (`AH0` → `AH`);
     /// * the silence labels in [`SILENCE_LABELS`] and the empty label map to [`Phoneme::SIL`];
+    /// * the spoken-noise labels in [`SPOKEN_NOISE_LABELS`](crate::SPOKEN_NOISE_LABELS)
+    ///   (`spn`, `<unk>`, ...) map to [`Phoneme::PIT`]: someone speaks there, so the face is
+    ///   the neutral, slightly open one, not closed silence;
     /// * TIMIT's `ax-h`, `eng` and `hv` map to `AX`, `NG`, `HH`;
     /// * anything else is a [`PhonemeError`] naming the label.
     pub fn parse_label(label: &str) -> Result<Phoneme, PhonemeError> {
@@ -200,6 +208,9 @@ impl Phoneme {
         let lower = trimmed.to_ascii_lowercase();
         if lower.is_empty() || SILENCE_LABELS.contains(&lower.as_str()) {
             return Ok(Phoneme::SIL);
+        }
+        if crate::labels::SPOKEN_NOISE_LABELS.contains(&lower.as_str()) {
+            return Ok(Phoneme::PIT);
         }
         if let Some(&(_, p)) = ALIASES.iter().find(|(a, _)| *a == lower) {
             return Ok(p);

@@ -42,8 +42,15 @@ fn parsing_is_case_insensitive_and_strips_stress() {
 
 #[test]
 fn silence_labels_map_to_sil() {
-    for s in ["", "  ", "sil", "SIL", "Sil", "sp", "spn", "<sil>", "<s>", "</s>", "h#", "pau"] {
+    for s in ["", "  ", "sil", "SIL", "Sil", "sp", "<sil>", "<s>", "</s>", "h#", "pau"] {
         assert_eq!(parse(s), Ok(Phoneme::SIL), "label {s:?}");
+    }
+}
+
+#[test]
+fn spoken_noise_is_neutral_speech_not_silence() {
+    for s in ["spn", "SPN", "<unk>", "+spn+", "+noise+", "<noise>"] {
+        assert_eq!(parse(s), Ok(Phoneme::PIT), "label {s:?}");
     }
 }
 
