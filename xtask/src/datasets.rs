@@ -30,7 +30,7 @@ A recipe whose source is unavailable is skipped with a note.
   --only NAME   rebuild (or with --check, re-verify) only recipe NAME; the manifest still
                 covers every file
 
-Recipes: readme, paper, golden, grid-s1.
+Recipes: readme, paper, interop, golden, grid-s1.
 The GRID source is $TRISEME_GRID_DIR, else <workspace>/../shared/data/grid-s1.";
 
 /// Where the recipes run.
@@ -96,6 +96,11 @@ pub fn registry() -> Vec<Box<dyn Recipe>> {
             name: "paper",
             summary: "fixtures/paper: the paper's Table 1 and Table 2 taxonomies (hand-written)",
             paths: &["paper/"],
+        }),
+        Box::new(HandWritten {
+            name: "interop",
+            summary: "fixtures/interop: real alignment files of other tools, copied byte for byte (provenance in its README)",
+            paths: &["interop/"],
         }),
         Box::new(GoldenTable2),
         Box::new(GridSubset),

@@ -285,10 +285,62 @@ pub enum FormatErrorKind {
         /// Vertices given.
         count: usize,
     },
+    /// A phone label that the label set in use does not map (alignment readers).
+    #[error("{0}")]
+    UnmappableLabel(Box<UnmappableLabel>),
+    /// Several tiers (or speakers) could be the phone tier.
+    #[error("several phone tiers: {}; choose one with {fix}", candidates.iter().map(|c| format!("{c:?}")).collect::<Vec<_>>().join(", "))]
+    AmbiguousTier {
+        /// The candidate tier names.
+        candidates: Vec<String>,
+        /// The options that choose one, with an example.
+        fix: String,
+    },
+    /// No tier is recognisably a phone tier, or the requested one is absent.
+    #[error("{what}; tiers: {}; choose the phone tier with --tier NAME or --speaker NAME (in a build config: phone_tier = \"NAME\")", available.iter().map(|c| format!("{c:?}")).collect::<Vec<_>>().join(", "))]
+    NoPhoneTier {
+        /// What was looked for.
+        what: String,
+        /// The tiers present.
+        available: Vec<String>,
+    },
+    /// A master label file with several utterances and none chosen (or the chosen one absent).
+    #[error("{what}: {count} utterances in this master label file ({}{}); choose one with --utterance NAME", names.join(", "), if *count > names.len() { ", ..." } else { "" })]
+    AmbiguousUtterance {
+        /// What happened.
+        what: String,
+        /// How many utterances the file holds.
+        count: usize,
+        /// The first names.
+        names: Vec<String>,
+    },
+    /// Content that is none of the alignment formats read.
+    #[error("{detail}")]
+    UnknownFormat {
+        /// What was found and which formats are read.
+        detail: String,
+    },
     /// A value this format cannot represent (writers only).
     #[error("cannot write {detail}")]
     Unrepresentable {
         /// What and why.
         detail: String,
     },
+}
+
+/// The details of [`FormatErrorKind::UnmappableLabel`] (boxed: the kind stays small).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{context}: label {label:?} is not a phoneme of the {set} label set (closest: {}); {fix}", closest.join(", "))]
+#[non_exhaustive]
+pub struct UnmappableLabel {
+    /// Where: tier, 1-based interval number and its time span.
+    pub context: String,
+    /// The label as written.
+    pub label: String,
+    /// The label set used (`arpabet`, `ipa`, `sampa`), with "detected" when it was guessed.
+    pub set: String,
+    /// The closest labels of that set.
+    pub closest: Vec<String>,
+    /// How to fix it.
+    pub fix: String,
 }

@@ -24,15 +24,18 @@
 pub mod atomic;
 mod error;
 mod export;
+mod foreign;
 pub mod gltf;
 mod htk;
+mod interop;
 mod json;
+mod labfile;
 mod npy;
 mod obj;
 mod text;
 mod textgrid;
 
-pub use error::{FormatError, FormatErrorKind, MEMORY_ORIGIN};
+pub use error::{FormatError, FormatErrorKind, MEMORY_ORIGIN, UnmappableLabel};
 pub use export::{
     CSV_DEFAULT_DIGITS, CSV_TIME_DECIMALS, CsvExporter, ExportFormat, GlbExporter, NpyExporter,
     obj_sequence_name, write_animation_npy, write_animation_npy_to, write_coefficients_csv,
@@ -43,6 +46,10 @@ pub use htk::{
     TIMIT_SAMPLE_RATE, htk_lab_to_string, parse_htk_lab, parse_timit_phn, parse_timit_phn_with_rate,
     read_htk_lab, read_timit_phn, read_timit_phn_with_rate, timit_phn_to_string, write_htk_lab,
     write_timit_phn,
+};
+pub use interop::{
+    LabelChoice, NoiseSpan, ROUNDING_OVERLAP, ReadAlignment, ReadOptions, SourceFormat, TierChoice, detect,
+    is_phone_tier_name, parse_alignment, read_alignment_file, speaker_of,
 };
 pub use json::{
     JSON_FORMAT_TAG, JSON_VERSION, json_to_string, parse_json_alignment, read_json_alignment,

@@ -66,7 +66,10 @@ pub struct CorpusConfig {
     /// Per-axis factors that turn stored coordinates into approximate pixels
     /// (GRID: x/360, y/288, z at x's scale → `[360, 288, 360]`).
     pub coordinate_scale: [f64; 3],
-    /// Name of the phone tier in TextGrids.
+    /// The phone tier of TextGrids (and MFA JSON/CSV): a tier name, or a speaker whose
+    /// `<speaker> - phones` tier to read (case-insensitive); when the file has neither, the
+    /// only tier that looks like a phone tier (`phones`, `phone`, `MAU`, `PhonAlign`, ...;
+    /// `triseme_formats::is_phone_tier_name`) is read, and several are an error naming them.
     pub phone_tier: String,
     /// Longest run of missing (NaN) frames filled by interpolation.
     pub max_gap: usize,

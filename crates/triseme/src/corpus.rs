@@ -225,23 +225,25 @@ pub fn alignment_beside(npy: &Path) -> Result<PathBuf, CorpusError> {
     })
 }
 
-/// Reads an alignment file of any supported format (by extension); TextGrids use `tier`.
+/// Reads an alignment file of any supported format (detected by content, see
+/// [`triseme_formats::read_alignment_file`]); `tier` is a build config's `phone_tier` (a tier
+/// or speaker name, else the file's only phone tier). The phones start at 0.
 pub fn read_alignment(path: &Path, tier: &str) -> Result<(Alignment, Option<Vec<WordSegment>>), FormatError> {
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
-    match ext.as_str() {
-        "lab" => Ok((triseme_formats::read_htk_lab(path)?, None)),
-        "phn" => Ok((triseme_formats::read_timit_phn(path)?, None)),
-        "json" => {
-            let t = triseme_formats::read_json_alignment(path)?;
-            Ok((t.phones, t.words))
-        }
-        _ => {
-            let grid = triseme_formats::read_textgrid(path)?;
-            let phones = grid.alignment_from_tier(tier)?;
-            let words = grid.tier("words").and_then(|_| grid.words().ok());
-            Ok((phones, words))
-        }
-    }
+    let options = triseme_formats::ReadOptions {
+        tier: triseme_formats::TierChoice::Preferred(tier.to_owned()),
+        ..Default::default()
+    };
+    let read = read_alignment_with(path, &options)?;
+    Ok((read.phones, read.words))
+}
+
+/// Reads an alignment file with explicit choices (`--tier`, `--speaker`, `--labels`,
+/// `--utterance`), returning what the reader detected as well (for the CLI's note).
+pub fn read_alignment_with(
+    path: &Path,
+    options: &triseme_formats::ReadOptions,
+) -> Result<triseme_formats::ReadAlignment, FormatError> {
+    triseme_formats::read_alignment_file(path, options)
 }
 
 /// Loads every utterance of `dir` (in parallel), validating what the build relies on.

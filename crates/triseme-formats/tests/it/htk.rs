@@ -184,6 +184,6 @@ fn a_segment_snapped_below_the_tolerance_is_refused() {
     let e = parse_htk_lab(crash, "crash.lab").unwrap_err();
     assert_eq!(
         e.to_string(),
-        "crash.lab:3: invalid alignment: segment 2 (SIL): end 0.000002 is not after start 0.0000011"
+        "crash.lab:3: invalid alignment: segment 2 (PIT): end 0.000002 is not after start 0.0000011"
     );
 }

@@ -26,14 +26,20 @@ pub const EXPECTED: &[(&str, &str)] = &[
     ),
     (
         "textgrid-phoneme",
-        "<dir>/a.TextGrid:22: tier \"phones\" interval 2: unknown phoneme label \"QQ\" (expected an ARPAbet symbol such as AH, AH0 or a silence label such as sil)",
+        "<dir>/a.TextGrid:22: tier \"phones\" interval 2 (0.300-1.000 s): label \"QQ\" is not a phoneme of the arpabet (detected) label set (closest: Q, AA, AE, AH); no label set maps every label of tier \"phones\" (2 labels; mapped by arpabet 1, ipa 1, sampa 1): relabel the file (the labels read are listed in docs/formats.md), or force a set with --labels arpabet|ipa|sampa",
     ),
-    ("textgrid-tier", "<dir>/a.TextGrid: no tier named \"phones\" (case-insensitive); tiers: [\"words\"]"),
+    (
+        "textgrid-tier",
+        "<dir>/a.TextGrid: no phone tier found; tiers: \"words\"; choose the phone tier with --tier NAME or --speaker NAME (in a build config: phone_tier = \"NAME\")",
+    ),
     ("textgrid-utf8", "<dir>/a.TextGrid:1: invalid UTF-8 at byte 3: invalid sequence FF"),
-    ("htk-number", "<dir>/a.lab:2: expected an integer end time, found \"x\""),
+    (
+        "htk-number",
+        "<dir>/a.lab:2: expected an end time (a non-negative integer in 100 ns units), found \"x\"",
+    ),
     (
         "htk-overlap",
-        "<dir>/a.lab:2: invalid alignment: segment 2 (AH) starts at 0.4, before the previous segment ends at 0.5 (overlapping or unsorted)",
+        "<dir>/a.lab:2: label 2 (0.400-0.900 s) starts at 0.4, before the previous one ends at 0.5 (overlapping or unsorted)",
     ),
     ("timit-number", "<dir>/a.phn:1: expected an integer end sample time, found \"1.5\""),
     ("json-syntax", "<dir>/a.json:1: column 11: expected `:`"),
@@ -47,7 +53,10 @@ pub const EXPECTED: &[(&str, &str)] = &[
         "json-gap",
         "<dir>/a.json:1: column 138: phones[1] starts at 0.6, leaving a gap after the previous phone ends at 0.5 (write the pause as a \"sil\" phone)",
     ),
-    ("alignment-extension", "<dir>/a.txt:1: expected File type = \"ooTextFile\", found \"0 1 sil\""),
+    (
+        "alignment-extension",
+        "<dir>/a.txt: cannot tell the alignment format from the content (first line \"hello\"): it is not a Praat TextGrid, an HTK/HTS label file (\"start end label\"), an HTK master label file (#!MLF!#), an xlabel file (header ending in \"#\"), a TIMIT .phn, JSON (triseme, Gentle, MFA, TTS timings) or CSV (MFA, TTS timings); see docs/formats.md",
+    ),
     ("npy-magic", "<dir>/a.npy: not an NPY file: bad magic \"PK\\x03\\x04 n\""),
     ("npy-truncated", "<dir>/a.npy: NPY data has 100 bytes, shape [2, 468, 3] needs 5616 (truncated)"),
     (
@@ -249,7 +258,7 @@ fn alignment_files() {
             br#"{"format": "triseme-alignment", "version": 1, "phones": [{"phone": "sil", "start": 0, "end": 0.5}, {"phone": "AH", "start": 0.6, "end": 1}]}"#
                 .to_vec(),
         ),
-        ("alignment-extension", "a.txt", b"0 1 sil\n".to_vec()),
+        ("alignment-extension", "a.txt", b"hello\n".to_vec()),
     ];
     let mut wrong = Vec::new();
     for (row, name, bytes) in cases {
