@@ -69,7 +69,7 @@ impl LabelSet {
             LabelSet::Arpabet => label.trim().to_ascii_uppercase().chars().collect(),
             _ => label.trim().chars().collect(),
         };
-        let mut scored: Vec<(usize, usize, &'static str)> = candidates
+        let mut scored: Vec<(usize, usize, usize, &'static str)> = candidates
             .into_iter()
             .enumerate()
             .map(|(i, c)| {
@@ -77,12 +77,14 @@ impl LabelSet {
                     LabelSet::Arpabet => c.to_ascii_uppercase().chars().collect(),
                     _ => c.chars().collect(),
                 };
-                (edit_distance(&key, &cmp), i, c)
+                let folded: Vec<char> = cmp.iter().flat_map(|c| c.to_lowercase()).collect();
+                let key_folded: Vec<char> = key.iter().flat_map(|c| c.to_lowercase()).collect();
+                (edit_distance(&key_folded, &folded), edit_distance(&key, &cmp), i, c)
             })
             .collect();
         scored.sort();
         let mut out: Vec<&'static str> = Vec::with_capacity(n);
-        for (_, _, c) in scored {
+        for (_, _, _, c) in scored {
             if !out.contains(&c) {
                 out.push(c);
             }
@@ -150,7 +152,10 @@ fn shared(label: &str) -> Option<Phoneme> {
     if SPOKEN_NOISE_LABELS.contains(&lower.as_str()) {
         return Some(Phoneme::PIT);
     }
-    if EXTRA_PAUSES.contains(&lower.as_str()) {
+    if lower.is_empty()
+        || EXTRA_PAUSES.contains(&lower.as_str())
+        || crate::SILENCE_LABELS.contains(&lower.as_str())
+    {
         return Some(Phoneme::SIL);
     }
     None
@@ -171,6 +176,9 @@ const IPA: &[(&str, Phoneme)] = &[
     ("i", P::IY),
     ("ɪ", P::IH),
     ("ɨ", P::IX),
+    ("ᵻ", P::IX),
+    ("œ", P::ER),
+    ("ø", P::ER),
     ("e", P::EY),
     ("ɛ", P::EH),
     ("æ", P::AE),
@@ -508,6 +516,8 @@ mod tests {
         for set in LabelSet::ALL {
             assert_eq!(set.parse("<p:>"), Ok(P::SIL), "{set}");
             assert_eq!(set.parse("#"), Ok(P::SIL), "{set}");
+            assert_eq!(set.parse("sil"), Ok(P::SIL), "{set}");
+            assert_eq!(set.parse(""), Ok(P::SIL), "{set}");
             assert_eq!(set.parse("spn"), Ok(P::PIT), "{set}");
             assert_eq!(set.parse("<unk>"), Ok(P::PIT), "{set}");
         }
@@ -518,6 +528,7 @@ mod tests {
         assert_eq!(LabelSet::Arpabet.closest("AHH", 1), vec!["AH"]);
         assert!(LabelSet::Ipa.closest("ɑ̈", 3).contains(&"ɑ"));
         assert_eq!(LabelSet::Arpabet.closest("PT", 3).len(), 3);
+        assert_eq!(LabelSet::Sampa.closest("K", 1), vec!["k"]);
     }
 
     #[test]
