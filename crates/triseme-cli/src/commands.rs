@@ -15,7 +15,9 @@ pub(crate) fn synth(args: SynthArgs, bars: &Bars) -> Result<()> {
     let config = model.config()?;
     let load = t0.elapsed();
     let (phones, words) = if let Some(path) = &args.alignment {
-        triseme::corpus::read_alignment(path, &config.corpus.phone_tier)?
+        let read = triseme::corpus::read_alignment_with(path, &args.read.options(&config.corpus.phone_tier))?;
+        bars.note(&format!("{}: {}", path.display(), read.note()));
+        (read.phones, read.words)
     } else if let Some(text) = &args.text {
         let timed = triseme::text::timing(&model, text, args.rate, args.guess_unknown)?;
         let guessed: Vec<&str> = timed.transcript.guessed().map(|w| w.written.as_str()).collect();
@@ -92,7 +94,8 @@ where
 
 pub(crate) fn eval(args: EvalArgs, bars: &Bars) -> Result<()> {
     let model = Model::load(&args.model)?;
-    let config = model.config()?;
+    let mut config = model.config()?;
+    config.corpus.phone_tier = args.tiers.phone_tier(&config.corpus.phone_tier);
     bars.stage("loading corpus", None);
     let mut corpus = about(
         triseme::corpus::load(&args.corpus, &config.corpus, &|| {}),

@@ -1,6 +1,7 @@
 //! `triseme`: build a nonlinear viseme model from a talking-face corpus, inspect it, and
 //! synthesise mouth motion with it.
 
+mod alignment_args;
 mod commands;
 mod progress;
 
@@ -161,9 +162,12 @@ enum EmbedCommand {
 struct SynthArgs {
     /// The model bundle.
     model: PathBuf,
-    /// The target timing: a TextGrid (tier `phones`), HTK .lab, TIMIT .phn or triseme JSON alignment.
+    /// The target timing: an alignment file of MFA, P2FA/FAVE, (Web)MAUS, SPPAS, Gentle, HTK/HTS,
+    /// Festival, TIMIT, TTS phone timings or triseme (format detected; docs/formats.md).
     #[arg(long, required_unless_present_any = ["text", "audio"], conflicts_with_all = ["text", "audio"])]
     alignment: Option<PathBuf>,
+    #[command(flatten)]
+    read: alignment_args::AlignmentArgs,
     /// Synthesise this text: words through the CMU dictionary, durations from the model.
     #[arg(long, conflicts_with = "audio")]
     text: Option<String>,
@@ -215,6 +219,8 @@ struct EvalArgs {
     /// Only these utterances (a file with one name per line).
     #[arg(long)]
     only: Option<PathBuf>,
+    #[command(flatten)]
+    tiers: alignment_args::TierArgs,
     /// Rules to evaluate (comma-separated), default all four.
     #[arg(long, value_delimiter = ',', default_values_t = triseme::RuleKind::ALL.to_vec())]
     rules: Vec<triseme::RuleKind>,
