@@ -7,6 +7,7 @@ mod export;
 mod fuzz;
 mod gltf;
 mod htk;
+mod interop;
 mod json;
 mod npy;
 mod obj;
