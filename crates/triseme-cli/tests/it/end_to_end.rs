@@ -180,3 +180,37 @@ fn every_output_format_and_eval() {
     let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
     assert_eq!(report["utterances"].as_array().unwrap().len(), 42);
 }
+
+/// Alignments of other tools (issue 13): several speakers need `--speaker`, the note says how
+/// the file was read, and a wrong `--labels` names the right one.
+#[test]
+fn synth_reads_other_tools_alignments_with_tier_and_label_choices() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o.csv");
+    let out_s = out.to_str().unwrap();
+    let fave = "fixtures/interop/fave-test.TextGrid";
+    let o = triseme(&["synth", model(), "--alignment", fave, "-o", out_s]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("several phone tiers") && stderr(&o).contains("--speaker NAME"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!out.exists());
+    let o = triseme(&["synth", model(), "--alignment", fave, "--speaker", "Gary Salvi", "-o", out_s]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("tier \"Gary Salvi - phone\", labels arpabet (detected)"), "{}", stderr(&o));
+    assert!(out.is_file());
+    let o = triseme(&[
+        "synth",
+        model(),
+        "--alignment",
+        "fixtures/interop/sppas-bobby.TextGrid",
+        "--labels",
+        "ipa",
+        "-o",
+        dir.path().join("p.csv").to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("read the file with --labels sampa"), "{}", stderr(&o));
+}
