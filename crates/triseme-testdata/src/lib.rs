@@ -31,6 +31,19 @@ pub fn shared_dir() -> Option<PathBuf> {
     dir.join("manifest.tsv").is_file().then_some(dir)
 }
 
+/// [`shared_dir`], or a panic naming what is missing. For the tests marked
+/// `#[ignore = "needs the GRID dev set (../shared/data/grid-s1 or TRISEME_GRID_DIR)"]`: a plain
+/// `cargo test` lists them as ignored with that reason, and when they are asked for
+/// (`--include-ignored`, as CI does) without the data they fail instead of passing unrun.
+pub fn require_shared_dir() -> PathBuf {
+    shared_dir().unwrap_or_else(|| {
+        panic!(
+            "this test needs the GRID dev set: no manifest.tsv in $TRISEME_GRID_DIR or {}",
+            workspace_root().join("../shared/data/grid-s1").display()
+        )
+    })
+}
+
 /// Utterance ids of a GRID folder, in manifest order.
 pub fn utterances(dir: &Path) -> Vec<String> {
     let path = dir.join("manifest.tsv");

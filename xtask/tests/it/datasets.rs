@@ -122,11 +122,13 @@ fn real_grid_dir() -> Option<PathBuf> {
 }
 
 #[test]
+#[ignore = "needs the GRID dev set (../shared/data/grid-s1 or TRISEME_GRID_DIR)"]
 fn the_real_source_rebuilds_the_committed_grid_subset_byte_for_byte() {
-    let Some(src) = real_grid_dir() else {
-        println!("skipped: no GRID source (set TRISEME_GRID_DIR or provide ../shared/data/grid-s1)");
-        return;
-    };
+    let src = real_grid_dir().unwrap_or_else(|| {
+        panic!(
+            "this test needs the GRID source: no manifest.tsv in $TRISEME_GRID_DIR or ../shared/data/grid-s1"
+        )
+    });
     let out = TempDir::new("grid-real").unwrap();
     let files = grid_subset(&src, &GRID_IDS, out.path()).unwrap();
     let committed: Vec<String> = list_files(&root().join("fixtures"))

@@ -84,8 +84,9 @@ fn fixture_utterances_resynthesise_exactly_from_their_own_triphones() {
 }
 
 #[test]
+#[ignore = "needs the GRID dev set (../shared/data/grid-s1 or TRISEME_GRID_DIR)"]
 fn all_shared_utterances_resynthesise_exactly_from_their_own_triphones() {
-    let Some(dir) = shared_grid_dir() else { return };
+    let dir = shared_grid_dir();
     let out = check_dir(&dir, false);
     assert_eq!(out.checked, 500);
     assert_eq!(out.with_nan, 4, "4 utterances have leading NaN frames");

@@ -2,7 +2,7 @@
 //! the GRID fixtures (float16 NPY + TextGrid phones tier) written here because this crate
 //! must not depend on `triseme-formats`.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -104,15 +104,7 @@ impl LinearBasis for StubBasis {
 
 pub use triseme_testdata::{fixture_dir, utterances};
 
-/// The full shared data set (`triseme_testdata::shared_dir`); `None`, after printing that the
-/// test skips it, when absent.
-pub fn shared_grid_dir() -> Option<PathBuf> {
-    let dir = triseme_testdata::shared_dir();
-    if dir.is_none() {
-        println!("skipped: GRID data not found (set TRISEME_GRID_DIR)");
-    }
-    dir
-}
+pub use triseme_testdata::require_shared_dir as shared_grid_dir;
 
 /// IEEE half → single precision.
 fn f16_to_f32(h: u16) -> f32 {

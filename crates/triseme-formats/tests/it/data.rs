@@ -125,11 +125,13 @@ fn face_topology_has_468_vertices_and_898_triangles() {
 }
 
 #[test]
+#[ignore = "needs the GRID dev set (../shared/data/grid-s1 or TRISEME_GRID_DIR)"]
 fn shared_grid_folder_reads_fully() {
-    let Some(dir) = shared_grid_dir() else {
-        println!("skipped: no shared GRID folder (set TRISEME_GRID_DIR or provide ../shared/data/grid-s1)");
-        return;
-    };
+    let dir = shared_grid_dir().unwrap_or_else(|| {
+        panic!(
+            "this test needs the GRID dev set: no manifest.tsv in $TRISEME_GRID_DIR or ../shared/data/grid-s1"
+        )
+    });
     let t = check_folder(&dir);
     // The counts the data README states.
     assert_eq!(t.utterances, 500);

@@ -497,14 +497,14 @@ fn validate(validator: &Path, file: &Path) -> (u64, u64, String) {
 }
 
 #[test]
+#[ignore = "needs the Khronos glTF validator (npm install --prefix target/ci-tools gltf-validator@2.0.0-dev.3.10, or TRISEME_GLTF_VALIDATOR_DIR)"]
 fn khronos_validator_reports_no_errors_or_warnings() {
-    let Some(validator) = validator_dir() else {
-        println!(
-            "skipped: the Khronos glTF validator is not installed (set TRISEME_GLTF_VALIDATOR_DIR or run \
-             `npm install --prefix target/ci-tools gltf-validator@2.0.0-dev.3.10`)"
-        );
-        return;
-    };
+    let validator = validator_dir().unwrap_or_else(|| {
+        panic!(
+            "this test needs the Khronos glTF validator: set TRISEME_GLTF_VALIDATOR_DIR or run \
+             `npm install --prefix target/ci-tools gltf-validator@2.0.0-dev.3.10`"
+        )
+    });
     let dir = tempfile::tempdir().unwrap();
     // A GRID-sized export too: 50 components, 75 frames, weights of either sign beyond [0, 1]
     // (PCA coefficients are not blend fractions).

@@ -7,7 +7,7 @@ use triseme_lexicon::{
     DurationModel, TimingOptions, evaluate_durations, synthesize_timing, training_contexts,
 };
 
-use crate::support::{Utterance, dict, fixture_dir, load_grid, shared_grid_dir, symbols};
+use crate::support::{Utterance, dict, fixture_dir, load_grid, require_shared_dir, symbols};
 
 /// Every (word, aligned phones) of the words tiers, with counts.
 fn word_phones(grid: &[(String, Utterance)]) -> BTreeMap<(String, String), usize> {
@@ -49,11 +49,9 @@ fn every_fixture_word_is_in_the_dictionary_as_aligned() {
 }
 
 #[test]
+#[ignore = "needs the GRID dev set (../shared/data/grid-s1 or TRISEME_GRID_DIR)"]
 fn every_word_of_the_full_dev_set_is_in_the_dictionary() {
-    let Some(dir) = shared_grid_dir() else {
-        println!("skipped: no GRID dev set at $TRISEME_GRID_DIR or ../shared/data/grid-s1");
-        return;
-    };
+    let dir = require_shared_dir();
     let n = check_vocabulary(&load_grid(&dir));
     // 4 commands, 4 colours, 4 prepositions, 25 letters, 10 digits, 4 adverbs.
     assert_eq!(n, 51);
@@ -82,11 +80,9 @@ fn fixture_transcripts_time_from_text() {
 /// The measurement of docs/text.md, as a test: fit on all but the last 100 manifest rows,
 /// evaluate on those 100, against the per-phoneme-mean baseline.
 #[test]
+#[ignore = "needs the GRID dev set (../shared/data/grid-s1 or TRISEME_GRID_DIR)"]
 fn beats_the_per_phoneme_mean_on_the_held_out_grid_utterances() {
-    let Some(dir) = shared_grid_dir() else {
-        println!("skipped: no GRID dev set at $TRISEME_GRID_DIR or ../shared/data/grid-s1");
-        return;
-    };
+    let dir = require_shared_dir();
     let all: Vec<Utterance> = load_grid(&dir).into_iter().map(|(_, u)| u).collect();
     assert!(all.len() > 200, "{} utterances", all.len());
     let (train, test) = all.split_at(all.len() - 100);

@@ -15,7 +15,7 @@ pub fn dict() -> &'static Dictionary {
     DICT.get_or_init(Dictionary::cmudict)
 }
 
-pub use triseme_testdata::{fixture_dir, shared_dir as shared_grid_dir, utterances as manifest_ids};
+pub use triseme_testdata::{fixture_dir, require_shared_dir, utterances as manifest_ids};
 
 /// Every utterance's phones and words, in manifest order.
 pub fn load_grid(dir: &Path) -> Vec<(String, Utterance)> {

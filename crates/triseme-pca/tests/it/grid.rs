@@ -123,10 +123,8 @@ fn fixture_lip_and_region_pca() {
 }
 
 #[test]
+#[ignore = "needs the GRID dev set (../shared/data/grid-s1 or TRISEME_GRID_DIR)"]
 fn shared_dev_set_lip_and_region_pca() {
-    let Some(dir) = npy::shared_dir() else {
-        println!("skipped: no GRID dev set at $TRISEME_GRID_DIR or ../shared/data/grid-s1");
-        return;
-    };
+    let dir = npy::require_shared_dir();
     check("dev set (500 utterances)", &aligned_corpus(&dir));
 }

@@ -97,11 +97,9 @@ fn fixture_stable_landmarks_move_by_at_most_0_3_px() {
 }
 
 #[test]
+#[ignore = "needs the GRID dev set (../shared/data/grid-s1 or TRISEME_GRID_DIR)"]
 fn shared_dev_set_stable_landmarks_move_by_at_most_0_3_px() {
-    let Some(dir) = npy::shared_dir() else {
-        println!("skipped: no GRID dev set at $TRISEME_GRID_DIR or ../shared/data/grid-s1");
-        return;
-    };
+    let dir = npy::require_shared_dir();
     let (registrar, m) = measure(&dir);
     report("dev set (500 utterances)", &registrar, &m);
     assert_eq!(m.frames, 37_497 - 43);

@@ -1,8 +1,9 @@
 //! The page in a real browser: headless Chromium (Debian's `chromium`, or `$TRISEME_CHROMIUM`)
 //! with WebGL through SwiftShader, no network and no GPU. Each test writes a page, loads it from
 //! a `file://` URL, and reads back a screenshot (`--screenshot`) or the DOM (`--dump-dom`) after
-//! a virtual-time budget. Without Chromium each test prints a skip line and returns, unless
-//! `TRISEME_REQUIRE_CHROMIUM` is set (as CI sets it), which makes that a failure.
+//! a virtual-time budget. The tests are `#[ignore = "needs Chromium ..."]`, so a plain
+//! `cargo test` lists them as ignored with that reason; CI runs them (`--include-ignored`, see
+//! `.ci/run`), and run so without Chromium each one fails, saying what is missing.
 
 use std::io::Read;
 use std::path::{Path, PathBuf};
@@ -33,20 +34,11 @@ fn chromium() -> Option<PathBuf> {
     std::env::split_paths(&path).map(|dir| dir.join("chromium")).find(|p| p.is_file())
 }
 
-macro_rules! chromium_or_skip {
-    () => {
-        match chromium() {
-            Some(exe) => exe,
-            None => {
-                assert!(
-                    std::env::var_os("TRISEME_REQUIRE_CHROMIUM").is_none(),
-                    "TRISEME_REQUIRE_CHROMIUM is set but chromium is not on PATH and TRISEME_CHROMIUM is not set"
-                );
-                println!("skipped: chromium is not on PATH and TRISEME_CHROMIUM is not set");
-                return;
-            }
-        }
-    };
+/// Chromium, or a failure naming what is missing (the tests only run when asked for).
+fn chromium_or_fail() -> PathBuf {
+    chromium().unwrap_or_else(|| {
+        panic!("this test needs Chromium: chromium is not on PATH and TRISEME_CHROMIUM is not set")
+    })
 }
 
 /// Runs Chromium headless on `url` with `extra` arguments and returns its stdout.
@@ -193,8 +185,9 @@ fn attr<'a>(attrs: &'a [(String, String)], name: &str) -> Option<&'a str> {
 }
 
 #[test]
+#[ignore = "needs Chromium (chromium on PATH or TRISEME_CHROMIUM)"]
 fn screenshots_at_two_times_are_not_blank_and_differ() {
-    let exe = chromium_or_skip!();
+    let exe = chromium_or_fail();
     let page = write("seek.html", &mouth::mouth_glb(75), None);
     // Frame 0 has the mouth closed (all weights 0); at 0.5 s the jaw is fully open.
     let closed = Shot::take(&exe, &format!("{}?t=0.02", page.url), 5000);
@@ -216,8 +209,9 @@ fn screenshots_at_two_times_are_not_blank_and_differ() {
 }
 
 #[test]
+#[ignore = "needs Chromium (chromium on PATH or TRISEME_CHROMIUM)"]
 fn a_held_time_is_reported_and_the_page_is_ready() {
-    let exe = chromium_or_skip!();
+    let exe = chromium_or_fail();
     let page = write("hold.html", &mouth::mouth_glb(75), None);
     let state = body_state(&exe, &format!("{}?t=1.25", page.url), &[]);
     assert_eq!(attr(&state, "data-ready"), Some("1"), "{state:?}");
@@ -231,8 +225,9 @@ fn a_held_time_is_reported_and_the_page_is_ready() {
 }
 
 #[test]
+#[ignore = "needs Chromium (chromium on PATH or TRISEME_CHROMIUM)"]
 fn without_audio_the_page_plays_on_its_own_clock() {
-    let exe = chromium_or_skip!();
+    let exe = chromium_or_fail();
     let page = write("play.html", &mouth::mouth_glb(75), None);
     let state = body_state(&exe, &page.url, &[]);
     assert_eq!(attr(&state, "data-ready"), Some("1"), "{state:?}");
@@ -242,8 +237,9 @@ fn without_audio_the_page_plays_on_its_own_clock() {
 }
 
 #[test]
+#[ignore = "needs Chromium (chromium on PATH or TRISEME_CHROMIUM)"]
 fn with_audio_the_audio_clock_drives_the_animation() {
-    let exe = chromium_or_skip!();
+    let exe = chromium_or_fail();
     let glb = mouth::mouth_glb(75);
     let wav = mouth::tone_wav(3.2, 16_000);
     let page = write("audio.html", &glb, Some(&wav));
@@ -271,8 +267,9 @@ fn with_audio_the_audio_clock_drives_the_animation() {
 }
 
 #[test]
+#[ignore = "needs Chromium (chromium on PATH or TRISEME_CHROMIUM)"]
 fn a_bad_time_parameter_is_shown_as_an_error() {
-    let exe = chromium_or_skip!();
+    let exe = chromium_or_fail();
     let page = write("bad.html", &mouth::mouth_glb(10), None);
     let state = body_state(&exe, &format!("{}?t=soon", page.url), &[]);
     assert_eq!(attr(&state, "data-ready"), Some("0"), "{state:?}");
@@ -295,12 +292,11 @@ fn node() -> Option<PathBuf> {
 }
 
 #[test]
+#[ignore = "needs Chromium and Node 20.10+ with WebSocket (scripts/view-test.mjs)"]
 fn clicks_and_drags_drive_the_page() {
-    let exe = chromium_or_skip!();
-    let Some(node) = node() else {
-        println!("skipped: no node with WebSocket on PATH for scripts/view-test.mjs");
-        return;
-    };
+    let exe = chromium_or_fail();
+    let node = node()
+        .unwrap_or_else(|| panic!("this test needs node with WebSocket on PATH (scripts/view-test.mjs)"));
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scripts/view-test.mjs");
     let glb = mouth::mouth_glb(75);
     let wav = mouth::tone_wav(3.0, 16_000);
@@ -349,8 +345,9 @@ fn clicks_and_drags_drive_the_page() {
 }
 
 #[test]
+#[ignore = "needs Chromium (chromium on PATH or TRISEME_CHROMIUM)"]
 fn without_webgl_the_page_says_so() {
-    let exe = chromium_or_skip!();
+    let exe = chromium_or_fail();
     let page = write("nowebgl.html", &mouth::mouth_glb(10), None);
     let state = body_state(&exe, &page.url, &["--disable-webgl"]);
     assert_eq!(attr(&state, "data-ready"), Some("0"), "{state:?}");
