@@ -37,7 +37,7 @@ pub enum LexiconError {
     /// Words of the text are not in the dictionary (every one of them is listed, in order of
     /// first appearance, without repeats).
     #[error(
-        "{} not in the pronouncing dictionary: {} (enable the letter-to-sound fallback to guess them)",
+        "{} not in the pronouncing dictionary: {} (pass --guess-unknown to triseme synth, or use UnknownWords::Guess, to pronounce by letter-to-sound rules)",
         if words.len() == 1 { "word" } else { "words" },
         words.iter().map(|w| format!("{w:?}")).collect::<Vec<_>>().join(", ")
     )]

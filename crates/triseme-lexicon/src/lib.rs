@@ -29,6 +29,7 @@ mod dictionary;
 mod duration;
 mod error;
 mod guess;
+mod numbers;
 mod text;
 mod timing;
 

@@ -197,7 +197,8 @@ pub struct TranscribeOptions {
 ///
 /// Lookup is case-insensitive with surrounding punctuation removed and apostrophes kept
 /// (`Don't`); the first pronunciation variant is used unless the word is followed by `(n)`
-/// (`a(2)` is the letter name /EY/). A hyphenated word that is not an entry is looked up part
+/// (`a(2)` is the letter name /EY/). A run of digits is read as its number words (`9` is
+/// "nine", `42` "forty two"; a leading zero or more than twelve digits: digit by digit). A hyphenated word that is not an entry is looked up part
 /// by part (`blue-green`). With [`UnknownWords::Error`], every unknown word is reported at
 /// once, in order of first appearance.
 pub fn transcribe(
@@ -272,6 +273,21 @@ fn pronounce_word(
             written: written.to_owned(),
             phones: phones.to_vec(),
             source: WordSource::Dictionary { variant: n },
+        }));
+    }
+    // Digits read as number words ("9" is "nine"), each from the dictionary.
+    if let Some(words) = crate::numbers::number_words(written) {
+        let mut phones = Vec::new();
+        for w in words {
+            match dict.pronounce(w) {
+                Some(p) => phones.extend_from_slice(p),
+                None => return Ok(None),
+            }
+        }
+        return Ok(Some(PronouncedWord {
+            written: written.to_owned(),
+            phones,
+            source: WordSource::Dictionary { variant: 1 },
         }));
     }
     let parts: Vec<&str> = written.split('-').filter(|p| !p.is_empty()).collect();

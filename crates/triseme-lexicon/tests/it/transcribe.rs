@@ -156,3 +156,30 @@ fn transcripts_are_deterministic_and_serialisable() {
     let back: Transcript = serde_json::from_str(&json).unwrap();
     assert_eq!(back, a);
 }
+
+#[test]
+fn digits_are_read_as_number_words_without_the_fallback() {
+    // GRID's digit slot typed as a digit: the same phones as the word.
+    let typed = strict("bin blue at f 9 now").unwrap();
+    let spelled = strict("bin blue at f nine now").unwrap();
+    assert_eq!(symbols(typed.phonemes()), symbols(spelled.phonemes()));
+    let nine = typed.words().nth(4).unwrap();
+    assert_eq!((nine.written.as_str(), nine.source), ("9", WordSource::Dictionary { variant: 1 }));
+    assert!(typed.guessed().next().is_none());
+    assert_eq!(symbols(strict("42").unwrap().phonemes()), symbols(strict("forty two").unwrap().phonemes()));
+    assert_eq!(
+        symbols(strict("2008").unwrap().phonemes()),
+        symbols(strict("two thousand eight").unwrap().phonemes())
+    );
+    // Mixed letters and digits are still unknown without the fallback.
+    match strict("r2d2").unwrap_err() {
+        LexiconError::UnknownWords { words } => assert_eq!(words, ["r2d2"]),
+        other => panic!("unexpected {other:?}"),
+    }
+}
+
+#[test]
+fn the_unknown_word_message_names_the_flag() {
+    let msg = strict("bin zqxv now").unwrap_err().to_string();
+    assert!(msg.contains("--guess-unknown"), "{msg}");
+}
