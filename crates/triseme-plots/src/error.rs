@@ -59,6 +59,12 @@ pub enum PlotError {
         /// Actual length.
         actual: usize,
     },
+    /// A graph figure's edges form a cycle (a layered drawing needs a DAG).
+    #[error("figure {figure:?}: the edges form a cycle; a layered drawing needs an acyclic graph")]
+    Cycle {
+        /// The figure's title.
+        figure: String,
+    },
     /// The image size is out of range.
     #[error("figure {figure:?}: size {width}x{height} is out of range (64 to 8192 pixels a side)")]
     Size {

@@ -7,6 +7,7 @@
 //! | decay curve of thinning | Fig. 4, right | [`DecayFigure`] |
 //! | per-axis spreads behind the quartets | Fig. 6 | [`SpreadFigure`] |
 //! | PCA trajectories of triphones sharing a centre phoneme | Fig. 2 | [`TrajectoryFigure`] |
+//! | substitution graph (Hasse diagram), layered | Fig. 7 | [`GraphFigure`] |
 //! | curves over time (e.g. lip opening, synthesis vs truth) | — | [`LineFigure`] |
 //!
 //! Design choice: every figure is plain data with public fields (matrices, labels, numbers — no
@@ -31,14 +32,18 @@ mod error;
 mod figure;
 mod figures;
 mod font;
+mod labels;
 mod style;
+mod text_boxes;
 
 pub use error::PlotError;
 pub use figure::{Figure, Format, write_atomic};
 pub use figures::clusters::{ClusterFigure, Highlight};
 pub use figures::decay::DecayFigure;
+pub use figures::graph::GraphFigure;
 pub use figures::lines::{LineFigure, Series};
 pub use figures::manifold::{ManifoldFigure, StarLines};
 pub use figures::spreads::{SpreadFigure, SpreadRow};
 pub use figures::trajectories::{Trajectory, TrajectoryFigure};
 pub use style::PointClass;
+pub use text_boxes::{TextBox, overlapping_text, text_boxes};

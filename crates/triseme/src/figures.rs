@@ -1,12 +1,12 @@
 //! Pictures of a model (`triseme analyze`): the paper's figures from the model's own data, as
-//! PNG and SVG, plus the substitution graph as DOT (and SVG when Graphviz's `dot` is installed).
+//! PNG and SVG; the substitution graph (Fig. 7) also as Graphviz DOT.
 
 use std::path::{Path, PathBuf};
 
 use triseme_core::{Matrix, Phoneme};
 use triseme_plots::{
-    ClusterFigure, DecayFigure, Figure, Highlight, ManifoldFigure, PointClass, SpreadFigure, SpreadRow,
-    StarLines, Trajectory, TrajectoryFigure,
+    ClusterFigure, DecayFigure, Figure, GraphFigure, Highlight, ManifoldFigure, PointClass, SpreadFigure,
+    SpreadRow, StarLines, Trajectory, TrajectoryFigure,
 };
 use triseme_selection::EntryId;
 
@@ -21,6 +21,9 @@ pub const CLUSTER_PHONEMES: [Phoneme; 4] = [Phoneme::W, Phoneme::IY, Phoneme::AA
 
 /// Centre phonemes of the trajectory figures (paper Fig. 2 uses G and ER; GRID has no ER).
 pub const TRAJECTORY_CENTRES: [Phoneme; 3] = [Phoneme::G, Phoneme::ER, Phoneme::W];
+
+/// Triphone occurrences per trajectory figure (paper Fig. 2), one small panel each (3 × 3).
+pub const TRAJECTORIES_PER_FIGURE: usize = 9;
 
 /// Writes every figure of `model` into `dir`; returns the files written.
 pub fn write_all(model: &Model, dir: &Path) -> Result<Vec<PathBuf>, Error> {
@@ -115,7 +118,7 @@ pub fn write_all(model: &Model, dir: &Path) -> Result<Vec<PathBuf>, Error> {
             .iter()
             .enumerate()
             .filter(|(_, e)| e.triphone.centre == centre)
-            .take(12)
+            .take(TRAJECTORIES_PER_FIGURE)
             .map(|(i, _)| EntryId(i as u32))
             .collect();
         if ids.is_empty() {
@@ -139,35 +142,46 @@ pub fn write_all(model: &Model, dir: &Path) -> Result<Vec<PathBuf>, Error> {
             title: format!("Face-PCA trajectories of triphones with centre {centre} (Fig. 2)"),
             centre: centre.to_string(),
             trajectories,
-            pairs: vec![(0, 1), (0, 2)],
+            pairs: vec![(0, 1)],
             axis_prefix: "PC".into(),
-            size: (1000, 500),
+            size: (1100, 980),
+            small_multiples: true,
         };
         save(&mut out, dir, &fig, &format!("fig2-trajectories-{}", centre.symbol().to_ascii_lowercase()))?;
     }
 
-    // Fig. 7: the substitution graph (Hasse reduction for drawing; the full graph too).
+    // Fig. 7: the substitution graph, drawn (layered Hasse diagram, PNG + SVG) and as DOT
+    // (the Hasse reduction and the full graph) for Graphviz users.
     let graph = triseme_substitution::SubstitutionGraph::from_table(&model.table);
+    let hasse = graph.hasse();
+    let nodes: Vec<Vec<String>> = hasse
+        .node_weights()
+        .map(|n| {
+            let mut lines = vec![n.quartet.to_string()];
+            if !n.phonemes.is_empty() {
+                lines.push(n.phonemes.iter().map(|p| p.to_string()).collect::<Vec<_>>().join(" "));
+            }
+            lines
+        })
+        .collect();
+    let edges: Vec<(usize, usize)> =
+        hasse.raw_edges().iter().map(|e| (e.source().index(), e.target().index())).collect();
+    let fig = GraphFigure {
+        title: format!("Substitution graph of {} quartets (Fig. 7, Hasse diagram)", nodes.len()),
+        nodes,
+        edges,
+        caption: "A → B: quartet B may stand in for A (no digit higher); chains end at PIT 0000. \
+                  All edges: substitution-graph-full.dot"
+            .into(),
+    };
+    save(&mut out, dir, &fig, "fig7-substitution-graph")?;
     for (stem, dot) in
         [("fig7-substitution-graph", graph.hasse_dot()), ("substitution-graph-full", graph.dot())]
     {
         let path = dir.join(format!("{stem}.dot"));
         triseme_formats::atomic::write_with(&path, |w| w.write_all(dot.as_bytes()))
             .map_err(|e| Error::Insufficient(format!("{}: {e}", path.display())))?;
-        out.push(path.clone());
-        if stem.starts_with("fig7") {
-            let svg = dir.join(format!("{stem}.svg"));
-            let ok = std::process::Command::new("dot")
-                .arg("-Tsvg")
-                .arg(&path)
-                .arg("-o")
-                .arg(&svg)
-                .status()
-                .is_ok_and(|s| s.success());
-            if ok {
-                out.push(svg);
-            }
-        }
+        out.push(path);
     }
     Ok(out)
 }

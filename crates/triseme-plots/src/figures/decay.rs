@@ -67,6 +67,30 @@ fn log_padded(lo: f64, hi: f64) -> std::ops::Range<f64> {
     (lo / f)..(hi * f)
 }
 
+/// Tick values of a log axis over `[lo, hi]`: the 1-2-5 sequence, or every 1..9 × 10ⁿ when
+/// that gives fewer than four (a range under a decade, where plotters' own log ticks show only
+/// the one power of ten inside, or none), or the two ends when even that gives fewer than two.
+pub(crate) fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    if !(lo > 0.0 && hi > lo && hi.is_finite()) {
+        return Vec::new();
+    }
+    let (e0, e1) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
+    let pick = |mantissas: &[f64]| -> Vec<f64> {
+        (e0..=e1)
+            .flat_map(|e| mantissas.iter().map(move |m| m * 10f64.powi(e)))
+            // Round away the error of m × 10ᵉ so that 0.3 is printed as 0.3.
+            .map(|v| format!("{v:.12e}").parse::<f64>().unwrap_or(v))
+            .filter(|v| (lo..=hi).contains(v))
+            .collect()
+    };
+    let ticks = pick(&[1.0, 2.0, 5.0]);
+    if ticks.len() >= 4 {
+        return ticks;
+    }
+    let ticks = pick(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]);
+    if ticks.len() >= 2 { ticks } else { vec![lo, hi] }
+}
+
 impl DecayFigure {
     fn chart<DB, XR, YR>(&self, area: &DrawingArea<DB, Shift>, xr: XR, yr: YR) -> Result<(), DrawError>
     where
@@ -163,11 +187,30 @@ impl Draw for DecayFigure {
         let (x0, x1) = bounds(xs).unwrap_or((0.0, 1.0));
         let (y0, y1) = bounds(self.kept.iter().map(|&n| n as f64)).unwrap_or((0.0, 1.0));
         let y_lin = padded(0f64.min(y0), y1);
+        let log_axis = |lo: f64, hi: f64| {
+            let r = log_padded(lo, hi);
+            let ticks = log_ticks(r.start, r.end);
+            r.log_scale().with_key_points(ticks)
+        };
         match (self.log_x, self.log_y) {
             (false, false) => self.chart(&area, padded(x0, x1), y_lin),
-            (true, false) => self.chart(&area, log_padded(x0, x1).log_scale(), y_lin),
-            (false, true) => self.chart(&area, padded(x0, x1), log_padded(y0, y1).log_scale()),
-            (true, true) => self.chart(&area, log_padded(x0, x1).log_scale(), log_padded(y0, y1).log_scale()),
+            (true, false) => self.chart(&area, log_axis(x0, x1), y_lin),
+            (false, true) => self.chart(&area, padded(x0, x1), log_axis(y0, y1)),
+            (true, true) => self.chart(&area, log_axis(x0, x1), log_axis(y0, y1)),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::log_ticks;
+
+    #[test]
+    fn log_ticks_label_a_range_under_a_decade() {
+        // Fig. 4's thresholds span about 0.3 to 3.5: more than the single "1" plotters gives.
+        assert_eq!(log_ticks(0.28, 3.6), [0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 2.0, 3.0]);
+        assert_eq!(log_ticks(15.0, 3000.0), [20.0, 50.0, 100.0, 200.0, 500.0, 1000.0, 2000.0]);
+        assert_eq!(log_ticks(1.5, 1.9), [1.5, 1.9]);
+        assert!(log_ticks(0.0, 1.0).is_empty());
     }
 }

@@ -7,8 +7,9 @@ use triseme_core::Matrix;
 
 use crate::PlotError;
 use crate::figure::{DrawError, Figure, pair_panel, panels, sealed::Draw};
+use crate::labels::{Label, Rect, place};
 use crate::style::{
-    Check, LEGEND_HEIGHT, LegendMark, PointClass, bounds, caption_style, legend, padded, rgb, title_style,
+    Check, LEGEND_HEIGHT, LegendMark, PointClass, bounds, caption_style, legend, rgb, title_style,
 };
 
 /// The star model drawn over the manifold: a line from the centre to each branch extremity.
@@ -119,31 +120,45 @@ impl Draw for ManifoldFigure {
                 let p = self.points.row(r);
                 Circle::new((p[i], p[j]), 2, rgb(self.classes[r].colour()).mix(0.75).filled())
             }))?;
-            let (xr, yr) = (padded(x0, x1), padded(y0, y1));
             if let Some(star) = &self.star {
                 let c = (star.centre[i], star.centre[j]);
-                for (k, e) in star.extremities.iter().enumerate() {
-                    let tip = (e[i], e[j]);
+                let tips: Vec<(f64, f64)> = star.extremities.iter().map(|e| (e[i], e[j])).collect();
+                for &tip in &tips {
                     chart.draw_series(std::iter::once(PathElement::new(
                         vec![c, tip],
                         BLACK.stroke_width(2),
                     )))?;
                     chart.draw_series(std::iter::once(Circle::new(tip, 4, BLACK.filled())))?;
-                    let label = star.labels.get(k).cloned().unwrap_or_else(|| format!("{}", k + 1));
-                    // Keep the label inside the panel: left of tips near the right edge,
-                    // below tips near the top.
-                    let fx = (tip.0 - xr.start) / (xr.end - xr.start);
-                    let fy = (tip.1 - yr.start) / (yr.end - yr.start);
-                    let (dx, h) = if fx > 0.85 { (-7, HPos::Right) } else { (7, HPos::Left) };
-                    let (dy, v) = if fy > 0.9 { (7, VPos::Top) } else { (-7, VPos::Bottom) };
-                    let style = caption_style().pos(Pos::new(h, v));
-                    chart.draw_series(std::iter::once(
-                        EmptyElement::at(tip) + Text::new(label, (dx, dy), style),
-                    ))?;
                 }
                 chart.draw_series(std::iter::once(
                     EmptyElement::at(c) + Rectangle::new([(-4, -4), (4, 4)], BLACK.filled()),
                 ))?;
+                // Labels beside their tips, clear of each other and of every tip and the centre
+                // (tips of different axes can lie a few pixels apart in a projection).
+                let style = caption_style().pos(Pos::new(HPos::Left, VPos::Top));
+                let c_px = chart.backend_coord(&c);
+                let tips_px: Vec<(i32, i32)> = tips.iter().map(|t| chart.backend_coord(t)).collect();
+                let (xs, ys) = chart.plotting_area().get_pixel_range();
+                let plot = Rect { x0: xs.start, y0: ys.start, x1: xs.end, y1: ys.end };
+                let names: Vec<String> = (0..tips.len())
+                    .map(|k| star.labels.get(k).cloned().unwrap_or_else(|| format!("{}", k + 1)))
+                    .collect();
+                let mut wanted = Vec::with_capacity(tips.len());
+                for (name, &tip) in names.iter().zip(&tips_px) {
+                    wanted.push(Label {
+                        anchor: tip,
+                        size: area.estimate_text_size(name, &style)?,
+                        outward: (f64::from(tip.0 - c_px.0), f64::from(tip.1 - c_px.1)),
+                    });
+                }
+                let marks: Vec<Rect> = tips_px.iter().chain([&c_px]).map(|&p| Rect::around(p, 5)).collect();
+                let boxes = place(&wanted, plot, &marks);
+                for ((name, &tip), (b, tip_px)) in names.iter().zip(&tips).zip(boxes.iter().zip(&tips_px)) {
+                    let offset = (b.x0 - tip_px.0, b.y0 - tip_px.1);
+                    chart.draw_series(std::iter::once(
+                        EmptyElement::at(tip) + Text::new(name.clone(), offset, style.clone()),
+                    ))?;
+                }
             }
         }
         let mut entries: Vec<(String, LegendMark)> = PointClass::ALL

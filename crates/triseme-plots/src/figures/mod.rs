@@ -2,6 +2,7 @@
 
 pub(crate) mod clusters;
 pub(crate) mod decay;
+pub(crate) mod graph;
 pub(crate) mod lines;
 pub(crate) mod manifold;
 pub(crate) mod spreads;

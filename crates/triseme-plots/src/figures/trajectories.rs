@@ -6,7 +6,10 @@ use triseme_core::Matrix;
 
 use crate::PlotError;
 use crate::figure::{DrawError, Figure, pair_panel, panels, sealed::Draw};
-use crate::style::{Check, LEGEND_HEIGHT, LegendMark, PRECEDING, SUCCEEDING, bounds, legend, title_style};
+use crate::style::{
+    Check, LEGEND_HEIGHT, LegendMark, PRECEDING, SUCCEEDING, bounds, caption_style, legend, padded, tick,
+    title_style,
+};
 
 /// One triphone occurrence's path through PCA space.
 #[derive(Debug, Clone, PartialEq)]
@@ -37,6 +40,10 @@ pub struct TrajectoryFigure {
     pub axis_prefix: String,
     /// Image size in pixels.
     pub size: (u32, u32),
+    /// One small panel per trajectory (its label as the caption, the first pair of `pairs`,
+    /// the same axis ranges in every panel) instead of all of them overlaid in each pair's
+    /// panel, which turns into a tangle beyond a few trajectories.
+    pub small_multiples: bool,
 }
 
 impl TrajectoryFigure {
@@ -58,6 +65,7 @@ impl TrajectoryFigure {
             pairs,
             axis_prefix: "PCA".into(),
             size: (width, 460),
+            small_multiples: false,
         }
     }
 }
@@ -106,6 +114,10 @@ impl Draw for TrajectoryFigure {
         let (_, h) = body.dim_in_pixel();
         let (body, legend_area) = body.split_vertically(h.saturating_sub(LEGEND_HEIGHT));
         let rows = || self.trajectories.iter().flat_map(|t| t.points.iter_rows());
+        if self.small_multiples {
+            self.draw_small_multiples(&body)?;
+            return legend(&legend_area, &self.legend_entries());
+        }
         for (area, &(i, j)) in panels(&body, self.pairs.len()).iter().zip(&self.pairs) {
             let (x0, x1) = bounds(rows().map(|r| r[i])).unwrap_or((0.0, 1.0));
             let (y0, y1) = bounds(rows().map(|r| r[j])).unwrap_or((0.0, 1.0));
@@ -129,14 +141,54 @@ impl Draw for TrajectoryFigure {
                 )
             }))?;
         }
-        let entries = [
+        legend(&legend_area, &self.legend_entries())
+    }
+}
+
+impl TrajectoryFigure {
+    fn legend_entries(&self) -> [(String, LegendMark); 3] {
+        [
             ("from the preceding phoneme".to_string(), LegendMark::Line(PRECEDING)),
             ("to the succeeding phoneme".to_string(), LegendMark::Line(SUCCEEDING)),
             (
                 format!("first frame of {} ({} triphones)", self.centre, self.trajectories.len()),
                 LegendMark::Dot(BLACK),
             ),
-        ];
-        legend(&legend_area, &entries)
+        ]
+    }
+
+    fn draw_small_multiples<DB: DrawingBackend>(
+        &self,
+        body: &DrawingArea<DB, Shift>,
+    ) -> Result<(), DrawError> {
+        let (i, j) = self.pairs[0];
+        let rows = || self.trajectories.iter().flat_map(|t| t.points.iter_rows());
+        let (x0, x1) = bounds(rows().map(|r| r[i])).unwrap_or((0.0, 1.0));
+        let (y0, y1) = bounds(rows().map(|r| r[j])).unwrap_or((0.0, 1.0));
+        let p = self.axis_prefix.as_str();
+        for (area, t) in panels(body, self.trajectories.len()).iter().zip(&self.trajectories) {
+            let mut chart = ChartBuilder::on(area)
+                .margin(6)
+                .caption(t.label.clone(), caption_style())
+                .x_label_area_size(30)
+                .y_label_area_size(44)
+                .build_cartesian_2d(padded(x0, x1), padded(y0, y1))?;
+            chart
+                .configure_mesh()
+                .light_line_style(RGBColor(240, 240, 240))
+                .x_labels(4)
+                .y_labels(4)
+                .x_label_formatter(&|v| tick(*v))
+                .y_label_formatter(&|v| tick(*v))
+                .x_desc(format!("{p} {}", i + 1))
+                .y_desc(format!("{p} {}", j + 1))
+                .draw()?;
+            let xy = |r: usize| (t.points.get(r, i), t.points.get(r, j));
+            let s = t.centre_start;
+            chart.draw_series(LineSeries::new((0..=s).map(xy), PRECEDING.stroke_width(2)))?;
+            chart.draw_series(LineSeries::new((s..t.points.rows()).map(xy), SUCCEEDING.stroke_width(2)))?;
+            chart.draw_series(std::iter::once(Circle::new(xy(s), 4, BLACK.filled())))?;
+        }
+        Ok(())
     }
 }

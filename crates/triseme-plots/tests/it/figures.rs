@@ -22,7 +22,60 @@ fn check<F: Figure>(fig: &F) -> String {
     assert!(svg.contains(r#"font-family="sans-serif""#));
     assert_eq!(fig.render(Format::Svg).unwrap(), svg.as_bytes(), "{}: SVG not deterministic", fig.title());
     assert_eq!(fig.render(Format::Png).unwrap(), png, "{}: PNG not deterministic", fig.title());
+    // No two text labels (ticks, axis names, captions, legend, annotations) overlap.
+    let overlaps = triseme_plots::overlapping_text(&svg, 1.0).unwrap();
+    assert!(overlaps.is_empty(), "{}: overlapping text {overlaps:#?}", fig.title());
     svg
+}
+
+#[test]
+fn star_labels_of_close_tips_do_not_overlap() {
+    // Three tips a few hundredths apart, as in the fixture model's Fig. 3.
+    let mut fig = data::manifold();
+    if let Some(star) = &mut fig.star {
+        let c = star.centre.clone();
+        for (k, e) in star.extremities.iter_mut().enumerate().take(3) {
+            for (d, v) in e.iter_mut().enumerate() {
+                *v = c[d] + 0.3 + 0.01 * k as f64;
+            }
+        }
+    }
+    check(&fig);
+}
+
+#[test]
+fn graph_figure() {
+    // A quartet lattice: 2 digits, values 0..=2, edges to the covering substitutes.
+    let names: Vec<(u8, u8)> = (0..3).flat_map(|a| (0..3).map(move |b| (a, b))).collect();
+    let nodes: Vec<Vec<String>> =
+        names.iter().map(|(a, b)| vec![format!("{a}{b}00"), "AA B".into()]).collect();
+    let mut edges = Vec::new();
+    for (i, &(a, b)) in names.iter().enumerate() {
+        for (k, &(c, d)) in names.iter().enumerate() {
+            if (c + 1 == a && d == b) || (c == a && d + 1 == b) {
+                edges.push((i, k));
+            }
+        }
+    }
+    let fig = triseme_plots::GraphFigure {
+        title: "Substitution lattice".into(),
+        nodes,
+        edges,
+        caption: "A → B: B may stand in for A".into(),
+    };
+    let svg = check(&fig);
+    assert!(svg.contains(">\n2200\n</text>") && svg.contains(">\n0000\n</text>"));
+}
+
+#[test]
+fn trajectory_small_multiples() {
+    let mut fig = data::trajectories();
+    fig.small_multiples = true;
+    fig.size = (900, 800);
+    let svg = check(&fig);
+    for t in &fig.trajectories {
+        assert!(svg.contains(&format!(">\n{}\n</text>", t.label)), "no panel captioned {}", t.label);
+    }
 }
 
 #[test]
