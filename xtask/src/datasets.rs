@@ -331,8 +331,30 @@ pub fn grid_subset(src: &Path, ids: &[&str], out: &Path) -> Result<Vec<String>> 
     copy(src.join("face_topology.obj"), "grid-s1/face_topology.obj".to_owned())?;
     write_atomic(&out.join("grid-s1/manifest.tsv"), subset.as_bytes())?;
     written.push("grid-s1/manifest.tsv".to_owned());
+    write_atomic(&out.join("grid-s1/heldout.txt"), heldout_list(ids).as_bytes())?;
+    written.push("grid-s1/heldout.txt".to_owned());
     written.sort();
     Ok(written)
+}
+
+/// Percentage of the bundled subset held out by `grid-s1/heldout.txt`.
+pub const HELDOUT_PERCENT: f64 = 10.0;
+
+/// `grid-s1/heldout.txt`: the last [`HELDOUT_PERCENT`] of `ids` (rounded, at least one), the
+/// names `triseme build/eval --holdout 10%` selects on the subset (the facade's
+/// `triseme::holdout`, checked against this file by its tests), one per line after a comment.
+pub fn heldout_list(ids: &[&str]) -> String {
+    let n = ((ids.len() as f64 * HELDOUT_PERCENT / 100.0).round() as usize).clamp(1, ids.len());
+    let mut text = format!(
+        "# The held-out utterances of fixtures/grid-s1: the last {n} of its {} manifest rows ({HELDOUT_PERCENT}%),\n\
+         # the ones `triseme build/eval --holdout {HELDOUT_PERCENT}%` select. Written by `cargo xtask build-dataset`.\n",
+        ids.len()
+    );
+    for id in &ids[ids.len() - n..] {
+        text.push_str(id);
+        text.push('\n');
+    }
+    text
 }
 
 /// What a build or check did and found.

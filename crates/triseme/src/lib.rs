@@ -14,9 +14,11 @@ mod error;
 pub mod eval;
 pub mod export;
 pub mod figures;
+pub mod holdout;
 pub mod model;
 pub mod preview;
 pub mod progress;
+pub mod stability;
 pub mod synth;
 pub mod text;
 
