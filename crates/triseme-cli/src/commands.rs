@@ -30,7 +30,9 @@ pub(crate) fn synth(args: SynthArgs, bars: &Bars) -> Result<()> {
         }
         (aligned.alignment, Some(aligned.words))
     } else {
-        unreachable!("clap requires --alignment, --text or --audio");
+        anyhow::bail!(
+            "synth needs one of --alignment, --text, --audio (with --transcript): the timing to animate"
+        );
     };
     if let Some(path) = &args.timing {
         triseme_formats::write_alignment_textgrid(
@@ -53,7 +55,9 @@ pub(crate) fn synth(args: SynthArgs, bars: &Bars) -> Result<()> {
     let took = t1.elapsed();
     write_animation(&model, &result.animation, &args.output)?;
     bars.note(&format!(
-        "{}: {} frames at {} fps, rule {}, cost {:.3} (model loaded in {:.1} ms, synthesis {:.1} ms)",
+        "{}: {} frames at {} fps, rule {}, path cost {:.3} (the chosen triphones' substitution costs \
+         plus their join costs, which are negative cosines, so it can be below 0; lower is a closer \
+         match); model loaded in {:.1} ms, synthesis {:.1} ms",
         args.output.display(),
         result.animation.frames.frames(),
         options.fps,
@@ -102,6 +106,10 @@ pub(crate) fn eval(args: EvalArgs, bars: &Bars) -> Result<()> {
     if let Some(list) = &args.only {
         corpus = corpus.split(&read_list(list)?)?.1;
     }
+    if let Some(h) = args.holdout {
+        let names = triseme::holdout::select(&corpus, h)?;
+        corpus = corpus.split(&names)?.1;
+    }
     let overlap: Vec<&str> = corpus
         .utterances
         .iter()
@@ -140,8 +148,12 @@ pub(crate) fn eval(args: EvalArgs, bars: &Bars) -> Result<()> {
     for m in &order {
         if let Some(x) = report.pooled.get(m) {
             out.push_str(&format!(
-                "{:<12} {:>10.3} {:>10.3} {:>12.3} {:>10.3}\n",
-                m, x.lve, x.lip_error, x.lower_face_error, x.opening_correlation
+                "{:<12} {:>10.3} {:>10.3} {:>12.3} {:>10}\n",
+                m,
+                x.lve,
+                x.lip_error,
+                x.lower_face_error,
+                crate::values::correlation(x.opening_correlation)
             ));
         }
     }
@@ -150,8 +162,13 @@ pub(crate) fn eval(args: EvalArgs, bars: &Bars) -> Result<()> {
             for m in &order {
                 if let Some(x) = u.methods.get(m) {
                     out.push_str(&format!(
-                        "{:<8} {:<12} {:>10.3} {:>10.3} {:>12.3} {:>10.3}\n",
-                        u.name, m, x.lve, x.lip_error, x.lower_face_error, x.opening_correlation
+                        "{:<8} {:<12} {:>10.3} {:>10.3} {:>12.3} {:>10}\n",
+                        u.name,
+                        m,
+                        x.lve,
+                        x.lip_error,
+                        x.lower_face_error,
+                        crate::values::correlation(x.opening_correlation)
                     ));
                 }
             }
@@ -306,8 +323,10 @@ pub(crate) fn demo(out: &Path, corpus_dir: &Path, text: &str, bars: &Bars) -> Re
     for m in ["quartet", "keyframes"] {
         if let Some(x) = eval.pooled.get(m) {
             text_out.push_str(&format!(
-                "  {m:<10} LVE {:.3} px², lip error {:.3} px, lip-opening correlation {:.3}\n",
-                x.lve, x.lip_error, x.opening_correlation
+                "  {m:<10} LVE {:.3} px², lip error {:.3} px, lip-opening correlation {}\n",
+                x.lve,
+                x.lip_error,
+                crate::values::correlation(x.opening_correlation)
             ));
         }
     }

@@ -3,6 +3,7 @@
 
 mod commands;
 mod progress;
+mod values;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -43,6 +44,10 @@ enum Command {
         /// Leave these utterances out (a file with one name per line), e.g. a held-out set.
         #[arg(long)]
         exclude: Option<PathBuf>,
+        /// Leave out the last N utterances, or P% of them (e.g. 10%), of the corpus's
+        /// manifest.tsv (else in name order): the set `eval --holdout` evaluates.
+        #[arg(long, conflicts_with = "exclude", value_parser = values::holdout)]
+        holdout: Option<triseme::holdout::Holdout>,
     },
     /// Print a model's viseme table in the layout of the paper's Table 1.
     Table1 {
@@ -94,7 +99,7 @@ enum Command {
         #[arg(long)]
         side_by_side: Option<PathBuf>,
         /// Frames per second.
-        #[arg(long, default_value_t = 25.0)]
+        #[arg(long, default_value_t = 25.0, allow_negative_numbers = true, value_parser = values::positive)]
         fps: f64,
     },
     /// Write a self-contained HTML page that plays a .glb animation (in sync with audio if given).
@@ -162,7 +167,8 @@ struct SynthArgs {
     /// The model bundle.
     model: PathBuf,
     /// The target timing: a TextGrid (tier `phones`), HTK .lab, TIMIT .phn or triseme JSON alignment.
-    #[arg(long, required_unless_present_any = ["text", "audio"], conflicts_with_all = ["text", "audio"])]
+    /// One of --alignment, --text, --audio is needed.
+    #[arg(long, conflicts_with_all = ["text", "audio"])]
     alignment: Option<PathBuf>,
     /// Synthesise this text: words through the CMU dictionary, durations from the model.
     #[arg(long, conflicts_with = "audio")]
@@ -174,7 +180,7 @@ struct SynthArgs {
     #[arg(long)]
     transcript: Option<String>,
     /// Speaking rate for --text (2 = twice as fast).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     rate: f64,
     /// For --text: pronounce words missing from the dictionary by letter-to-sound rules.
     #[arg(long)]
@@ -182,17 +188,22 @@ struct SynthArgs {
     /// Also write the timing used (TextGrid with words and phones tiers).
     #[arg(long)]
     timing: Option<PathBuf>,
-    /// Output file: .npy (T×P×3 landmarks, the corpus's convention), .csv (coefficients).
+    /// Output, by extension: .glb (glTF mesh with morph-target animation), .npy (T×P×3
+    /// landmarks, the corpus's convention), .csv (face-PCA coefficients), or a directory (or a
+    /// path without extension) for one OBJ per frame.
     #[arg(short, long)]
     output: PathBuf,
     /// Output frames per second (default: the corpus's).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = values::positive)]
     fps: Option<f64>,
-    /// Substitution rule.
-    #[arg(long, default_value = "quartet")]
+    /// Substitution rule (any case): quartet = the learned viseme quartets, pca = distance in
+    /// lip-PCA space, classes = MPEG-4 viseme classes, exact = the same phonemes only. Where a
+    /// rule accepts no recorded triphone, any rule falls back to the same centre phoneme in other
+    /// contexts, then to the neutral face (docs/selection.md).
+    #[arg(long, default_value = "quartet", value_parser = values::Rule)]
     rule: triseme::RuleKind,
     /// Low-pass cut-off in Hz.
-    #[arg(long, default_value_t = triseme_animation_default_cutoff())]
+    #[arg(long, default_value_t = triseme_animation_default_cutoff(), allow_negative_numbers = true)]
     cutoff: f64,
     /// Turn the low-pass filter off.
     #[arg(long)]
@@ -215,8 +226,12 @@ struct EvalArgs {
     /// Only these utterances (a file with one name per line).
     #[arg(long)]
     only: Option<PathBuf>,
-    /// Rules to evaluate (comma-separated), default all four.
-    #[arg(long, value_delimiter = ',', default_values_t = triseme::RuleKind::ALL.to_vec())]
+    /// Only the last N utterances, or P% of them (e.g. 10%), of the corpus's manifest.tsv (else
+    /// in name order): the set `build --holdout` leaves out.
+    #[arg(long, conflicts_with = "only", value_parser = values::holdout)]
+    holdout: Option<triseme::holdout::Holdout>,
+    /// Rules to evaluate, comma-separated (any case).
+    #[arg(long, value_delimiter = ',', default_value = values::ALL_RULES, value_parser = values::Rule)]
     rules: Vec<triseme::RuleKind>,
     /// Also print every utterance.
     #[arg(long)]
@@ -225,7 +240,7 @@ struct EvalArgs {
     #[arg(long, default_value_t = triseme::synth::DEFAULT_AVERAGE)]
     average: usize,
     /// Low-pass cut-off in Hz.
-    #[arg(long, default_value_t = triseme_animation_default_cutoff())]
+    #[arg(long, default_value_t = triseme_animation_default_cutoff(), allow_negative_numbers = true)]
     cutoff: f64,
     /// Write the full report as JSON.
     #[arg(long)]
@@ -248,7 +263,7 @@ fn load_config(corpus: &Path, explicit: Option<&Path>) -> Result<BuildConfig> {
 fn run(cli: Cli) -> Result<()> {
     let bars = Bars::new(cli.quiet);
     match cli.command {
-        Command::Build { corpus, output, config, print_config, exclude } => {
+        Command::Build { corpus, output, config, print_config, exclude, holdout } => {
             let config = load_config(&corpus, config.as_deref())?;
             if print_config {
                 print!("{}", config.to_toml());
@@ -263,6 +278,10 @@ fn run(cli: Cli) -> Result<()> {
             )?;
             if let Some(list) = exclude {
                 let names = read_list(&list)?;
+                data = data.split(&names)?.0;
+            }
+            if let Some(h) = holdout {
+                let names = triseme::holdout::select(&data, h)?;
                 data = data.split(&names)?.0;
             }
             let (model, report) = triseme::build(&data, &config, &bars)?;
@@ -296,12 +315,17 @@ fn run(cli: Cli) -> Result<()> {
                     model.thinning.samples
                 );
                 eprintln!(
-                    "  star: axis populations {:?}, {} dropped branch(es); {} phonemes learned, {} triphones",
+                    "  star: axis populations {:?}; {}; {} phonemes learned, {} triphones",
                     model.star.axes.iter().map(|a| a.population).collect::<Vec<_>>(),
-                    model.star.dropped.len(),
+                    values::dropped_branches(
+                        &model.star.dropped.iter().map(|b| b.population).collect::<Vec<_>>()
+                    ),
                     model.learned.len(),
                     report.triphones
                 );
+                for w in triseme::stability::warnings(&model, &report) {
+                    eprintln!("warning: {w}");
+                }
                 let secs: Vec<String> = report.seconds.iter().map(|(n, s)| format!("{n} {s:.2}s")).collect();
                 eprintln!("  time: {}", secs.join(", "));
             }

@@ -51,8 +51,16 @@ fn the_demo_writes_what_the_readme_lists_and_the_same_bytes_twice() {
         "{names:?}"
     );
     let figures: Vec<&&str> = names.iter().filter(|n| n.starts_with("figures/")).collect();
-    assert_eq!(figures.len(), 14, "{figures:?}");
-    for fig in ["fig2-trajectories", "fig3-manifold", "fig4-decay", "fig5-clusters", "fig6-spreads"] {
+    // Six figures as PNG + SVG (two Fig. 2 centres) and the substitution graph's two DOT files.
+    assert_eq!(figures.len(), 16, "{figures:?}");
+    for fig in [
+        "fig2-trajectories",
+        "fig3-manifold",
+        "fig4-decay",
+        "fig5-clusters",
+        "fig6-spreads",
+        "fig7-substitution-graph",
+    ] {
         let prefix = format!("figures/{fig}");
         let pngs: Vec<&Vec<u8>> = got
             .iter()

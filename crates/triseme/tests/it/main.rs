@@ -2,6 +2,8 @@
 
 mod bad_input;
 mod bundle;
+mod figures;
+mod holdout;
 mod planted;
 mod synth;
 
