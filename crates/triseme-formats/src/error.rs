@@ -169,7 +169,9 @@ pub enum FormatErrorKind {
         found: usize,
     },
     /// No tier with the requested name.
-    #[error("no tier named {name:?} (case-insensitive); tiers: {available:?}")]
+    #[error(
+        "no tier named {name:?} (case-insensitive); tiers: {available:?} (a triseme corpus names its phone tier with `phone_tier` under [corpus] in triseme.toml)"
+    )]
     MissingTier {
         /// The requested name.
         name: String,

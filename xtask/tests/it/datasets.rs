@@ -14,8 +14,8 @@ fn grid_subset_copies_the_fixed_ids_in_order() {
     let s = Scratch::new("grid-order");
     let out = TempDir::new("grid-order-out").unwrap();
     let files = grid_subset(&s.ctx.grid_dir, &GRID_IDS, out.path()).unwrap();
-    // 42 npy + 42 TextGrid + 40 wav + topology + manifest.
-    assert_eq!(files.len(), 126);
+    // 42 npy + 42 TextGrid + 40 wav + topology + manifest + held-out list.
+    assert_eq!(files.len(), 127);
     assert_eq!(files, list_files(out.path()).unwrap());
     assert!(!files.iter().any(|f| f.contains("zzzz9z")));
     let manifest = fs::read_to_string(out.path().join("grid-s1/manifest.tsv")).unwrap();
@@ -24,6 +24,13 @@ fn grid_subset_copies_the_fixed_ids_in_order() {
     assert!(manifest.starts_with("utt\tframes\tfps\tnan_frames\thas_audio\ttext\npbac3a\t75\t25\t0\t1\t"));
     assert_eq!(fs::read(out.path().join("grid-s1/audio/pbac3a.wav")).unwrap(), b"wav pbac3a");
     assert!(!out.path().join("grid-s1/audio/sbbbzp.wav").exists());
+    // The held-out list: the last 10% (4) of the ids, after its comment.
+    let held = fs::read_to_string(out.path().join("grid-s1/heldout.txt")).unwrap();
+    let names: Vec<&str> = held.lines().filter(|l| !l.starts_with('#')).collect();
+    assert_eq!(names, GRID_IDS[38..]);
+    assert!(held.starts_with(
+        "# The held-out utterances of fixtures/grid-s1: the last 4 of its 42 manifest rows (10%)"
+    ));
 }
 
 #[test]
@@ -45,8 +52,8 @@ fn build_then_check_passes_and_check_catches_each_kind_of_drift() {
     let s = Scratch::new("cycle");
     let recipes = registry();
     let report = build(&s.ctx, &recipes, None).unwrap();
-    // Every generated file is new: the golden table and the 126 GRID files.
-    assert_eq!(report.changed.len(), 127, "{report:?}");
+    // Every generated file is new: the golden table and the 127 GRID files.
+    assert_eq!(report.changed.len(), 128, "{report:?}");
     assert!(s.ctx.fixtures.join(MANIFEST_NAME).is_file());
     let clean = check(&s.ctx, &recipes, None).unwrap();
     assert_eq!(clean.problems, Vec::<String>::new());

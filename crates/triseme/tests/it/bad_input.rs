@@ -28,7 +28,10 @@ pub const EXPECTED: &[(&str, &str)] = &[
         "textgrid-phoneme",
         "<dir>/a.TextGrid:22: tier \"phones\" interval 2: unknown phoneme label \"QQ\" (expected an ARPAbet symbol such as AH, AH0 or a silence label such as sil)",
     ),
-    ("textgrid-tier", "<dir>/a.TextGrid: no tier named \"phones\" (case-insensitive); tiers: [\"words\"]"),
+    (
+        "textgrid-tier",
+        "<dir>/a.TextGrid: no tier named \"phones\" (case-insensitive); tiers: [\"words\"] (a triseme corpus names its phone tier with `phone_tier` under [corpus] in triseme.toml)",
+    ),
     ("textgrid-utf8", "<dir>/a.TextGrid:1: invalid UTF-8 at byte 3: invalid sequence FF"),
     ("htk-number", "<dir>/a.lab:2: expected an integer end time, found \"x\""),
     (
