@@ -18,6 +18,7 @@
 pub mod compare;
 mod eigen;
 mod error;
+mod kept_tree;
 mod knn;
 mod model;
 mod sparse;
@@ -29,4 +30,4 @@ mod weights;
 pub use error::LleError;
 pub use knn::{KnnIndex, MAX_DIM};
 pub use model::{EigenSolver, FitReport, Lle, LleEmbedding, LleParams, SolverUsed};
-pub use thinning::{DecayCurve, Knee, Thinning, decay_curve, default_thresholds, knee, thin};
+pub use thinning::{DecayCurve, Knee, Thinner, Thinning, decay_curve, default_thresholds, knee, thin};

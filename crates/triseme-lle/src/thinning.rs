@@ -5,9 +5,9 @@
 //! label") is merged into the nearest kept sample; otherwise it is kept. Kept samples are
 //! therefore pairwise at least `k` apart, and every sample has a representative within `k`.
 //!
-//! The nearest-kept query runs on a logarithmic family of static k-d trees (Bentley–Saxe):
-//! kept samples go to a small buffer that is merged into trees of sizes `32 · 2^j`, so a pass
-//! costs `O(N log² N)` instead of `O(N²)`.
+//! The nearest-kept query runs on one static k-d tree over all samples that counts, per node,
+//! the kept samples below it (`kept_tree`), so a pass costs `O(N log N)` and the decay curve's
+//! passes share one tree.
 //!
 //! **Knee.** The decay curve is the kept count over a grid of thresholds ([`default_thresholds`]:
 //! geometric, from half the median nearest-neighbour distance to the data's RMS radius).
@@ -21,6 +21,7 @@ use rayon::prelude::*;
 use triseme_core::Matrix;
 
 use crate::LleError;
+use crate::kept_tree::{KeptTree, sq_dist};
 use crate::knn::KnnIndex;
 
 /// The result of thinning `n` samples.
@@ -48,59 +49,6 @@ impl Thinning {
     }
 }
 
-const BUFFER: usize = 32;
-
-/// Dynamic nearest-kept-sample structure.
-struct KeptSet<'a> {
-    points: &'a Matrix,
-    buffer: Vec<usize>,
-    levels: Vec<Option<(KnnIndex, Vec<usize>)>>,
-}
-
-impl<'a> KeptSet<'a> {
-    fn nearest(&self, q: &[f64]) -> Option<(usize, f64)> {
-        let mut best: Option<(usize, f64)> = None;
-        let mut consider = |i: usize, d: f64| {
-            if best.is_none_or(|b| d < b.1 || (d == b.1 && i < b.0)) {
-                best = Some((i, d));
-            }
-        };
-        for &i in &self.buffer {
-            consider(i, sq_dist(q, self.points.row(i)));
-        }
-        for (tree, ids) in self.levels.iter().flatten() {
-            if let Some(&(j, d)) = tree.nearest(q, 1).first() {
-                consider(ids[j], d);
-            }
-        }
-        best
-    }
-
-    fn insert(&mut self, i: usize) -> Result<(), LleError> {
-        self.buffer.push(i);
-        if self.buffer.len() < BUFFER {
-            return Ok(());
-        }
-        let mut ids = std::mem::take(&mut self.buffer);
-        let mut level = 0;
-        while let Some(Some((_, more))) = self.levels.get_mut(level).map(Option::take) {
-            ids.extend(more);
-            level += 1;
-        }
-        let rows: Vec<&[f64]> = ids.iter().map(|&j| self.points.row(j)).collect();
-        let tree = KnnIndex::new(&Matrix::from_rows(&rows))?;
-        if self.levels.len() <= level {
-            self.levels.resize_with(level + 1, || None);
-        }
-        self.levels[level] = Some((tree, ids));
-        Ok(())
-    }
-}
-
-fn sq_dist(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
-}
-
 fn check(points: &Matrix) -> Result<(), LleError> {
     let cols = points.cols();
     if cols == 0 || cols > crate::MAX_DIM {
@@ -115,36 +63,151 @@ fn check(points: &Matrix) -> Result<(), LleError> {
 /// Thins `points` (one sample per row, in order) with threshold `threshold` (≥ 0; 0 keeps
 /// everything).
 pub fn thin(points: &Matrix, threshold: f64) -> Result<Thinning, LleError> {
-    if !(threshold.is_finite() && threshold >= 0.0) {
-        return Err(LleError::InvalidParameter {
-            name: "threshold",
-            value: threshold,
-            expected: "finite and >= 0",
-        });
+    Thinner::new(points, &[threshold])?.thin(threshold)
+}
+
+fn check_threshold(threshold: f64) -> Result<(), LleError> {
+    if threshold.is_finite() && threshold >= 0.0 {
+        Ok(())
+    } else {
+        Err(LleError::InvalidParameter { name: "threshold", value: threshold, expected: "finite and >= 0" })
     }
-    check(points)?;
-    let n = points.rows();
-    let t2 = threshold * threshold;
-    let mut set = KeptSet { points, buffer: Vec::new(), levels: Vec::new() };
-    let mut kept = Vec::new();
-    let mut rep_orig = Vec::with_capacity(n);
-    for i in 0..n {
-        match set.nearest(points.row(i)) {
-            Some((j, d)) if d < t2 => rep_orig.push(j),
-            _ => {
-                kept.push(i);
-                rep_orig.push(i);
-                set.insert(i)?;
+}
+
+/// Thinning of one set of samples at several thresholds, sharing the work: one static k-d tree
+/// over all samples, and, for the thresholds whose neighbourhoods are small, one set of
+/// neighbour lists (every sample's earlier samples within the largest such threshold, nearest
+/// first). [`Thinner::decay_curve`] and [`Thinner::thin`] give exactly what [`decay_curve`] and
+/// [`thin`] give; building the model uses one `Thinner` for the curve and the knee.
+pub struct Thinner<'a> {
+    points: &'a Matrix,
+    thresholds: Vec<f64>,
+    tree: KeptTree,
+    lists: Option<EarlierWithin>,
+}
+
+impl std::fmt::Debug for Thinner<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Thinner")
+            .field("samples", &self.points.rows())
+            .field("thresholds", &self.thresholds)
+            .field("list_pairs", &self.lists.as_ref().map(|l| l.pairs.len()))
+            .finish()
+    }
+}
+
+impl<'a> Thinner<'a> {
+    /// Prepares thinning `points` at `thresholds` (each finite and ≥ 0).
+    pub fn new(points: &'a Matrix, thresholds: &[f64]) -> Result<Thinner<'a>, LleError> {
+        let mut t = thresholds.to_vec();
+        t.sort_by(f64::total_cmp);
+        for &k in &t {
+            check_threshold(k)?;
+        }
+        check(points)?;
+        let n = points.rows();
+        let clock = std::time::Instant::now();
+        let tree = KeptTree::new(points);
+        let t_tree = clock.elapsed().as_secs_f64();
+        // The largest threshold whose neighbour lists fit the budget serves all smaller ones.
+        let estimates = estimated_pairs(points, &t);
+        let t_estimate = clock.elapsed().as_secs_f64();
+        let lists = t
+            .iter()
+            .zip(&estimates)
+            .filter(|(k, e)| **k > 0.0 && **e <= pair_budget(n))
+            .map(|(k, _)| *k)
+            .next_back()
+            .map(|r| EarlierWithin::new(&tree, points, r * r));
+        if std::env::var_os("TRISEME_LLE_TRACE").is_some() {
+            eprintln!(
+                "thinning: {n} samples: tree {t_tree:.3} s, pair estimate {:.3} s, lists {:.3} s ({} pairs, radius {:.4})",
+                t_estimate - t_tree,
+                clock.elapsed().as_secs_f64() - t_estimate,
+                lists.as_ref().map_or(0, |l| l.pairs.len()),
+                lists.as_ref().map_or(0.0, |l| l.radius2.sqrt()),
+            );
+        }
+        Ok(Thinner { points, thresholds: t, tree, lists })
+    }
+
+    /// The neighbour lists when they cover squared threshold `t2`.
+    fn lists_for(&self, t2: f64) -> Option<&EarlierWithin> {
+        self.lists.as_ref().filter(|l| t2 <= l.radius2)
+    }
+
+    /// The decay curve over the thresholds given to [`Thinner::new`] (passes in parallel).
+    pub fn decay_curve(&self) -> DecayCurve {
+        let n = self.points.rows();
+        let trace = std::env::var_os("TRISEME_LLE_TRACE").is_some();
+        let kept = self
+            .thresholds
+            .par_iter()
+            .map(|&k| {
+                let t2 = k * k;
+                let clock = std::time::Instant::now();
+                let (how, count) = match self.lists_for(t2) {
+                    _ if t2 == 0.0 => ("zero", n),
+                    Some(lists) => ("lists", lists.count(t2)),
+                    None => ("tree", count_far(&self.tree, self.points, t2)),
+                };
+                if trace {
+                    eprintln!(
+                        "thinning: k = {k:.4}: {count} of {n} kept ({how}, {:.3} s)",
+                        clock.elapsed().as_secs_f64()
+                    );
+                }
+                count
+            })
+            .collect();
+        DecayCurve { thresholds: self.thresholds.clone(), kept }
+    }
+
+    /// Thins at `threshold` (any finite value ≥ 0, not only one given to [`Thinner::new`];
+    /// those are faster).
+    pub fn thin(&self, threshold: f64) -> Result<Thinning, LleError> {
+        check_threshold(threshold)?;
+        let n = self.points.rows();
+        let t2 = threshold * threshold;
+        let mut kept = Vec::new();
+        let mut rep_orig = Vec::with_capacity(n);
+        if let Some(lists) = self.lists_for(t2).filter(|_| t2 > 0.0) {
+            // The first kept sample in a sample's list (nearest first, ties by index) is its
+            // representative.
+            let mut is_kept = vec![false; n];
+            for i in 0..n {
+                let found =
+                    lists.of(i).iter().take_while(|(d, _)| *d < t2).find(|&&(_, j)| is_kept[j as usize]);
+                match found {
+                    Some(&(_, j)) => rep_orig.push(j as usize),
+                    None => {
+                        is_kept[i] = true;
+                        kept.push(i);
+                        rep_orig.push(i);
+                    }
+                }
+            }
+        } else {
+            let mut pass = self.tree.pass();
+            for i in 0..n {
+                match pass.nearest_within(self.points.row(i), t2) {
+                    Some((j, _)) => rep_orig.push(j),
+                    None => {
+                        kept.push(i);
+                        rep_orig.push(i);
+                        pass.keep(i);
+                    }
+                }
             }
         }
+        // Map original indices of representatives to positions in `kept`.
+        let mut pos = vec![usize::MAX; n];
+        for (p, &i) in kept.iter().enumerate() {
+            pos[i] = p;
+        }
+        let representative = rep_orig.into_iter().map(|j| pos[j]).collect();
+        Ok(Thinning { threshold, kept, representative })
     }
-    // Map original indices of representatives to positions in `kept`.
-    let mut pos = vec![usize::MAX; n];
-    for (p, &i) in kept.iter().enumerate() {
-        pos[i] = p;
-    }
-    let representative = rep_orig.into_iter().map(|j| pos[j]).collect();
-    Ok(Thinning { threshold, kept, representative })
 }
 
 /// Kept count as a function of the threshold.
@@ -185,13 +248,144 @@ pub fn default_thresholds(points: &Matrix, count: usize) -> Result<Vec<f64>, Lle
     Ok((0..count).map(|i| lo * (hi / lo).powf(i as f64 / (count - 1) as f64)).collect())
 }
 
-/// The decay curve over `thresholds` (each thinning runs independently, in parallel).
+/// The decay curve over `thresholds`: the kept count of [`thin`] at each threshold, exactly
+/// (see [`Thinner`] for how the passes share their work).
 pub fn decay_curve(points: &Matrix, thresholds: &[f64]) -> Result<DecayCurve, LleError> {
-    let mut t = thresholds.to_vec();
-    t.sort_by(f64::total_cmp);
-    let kept: Result<Vec<usize>, LleError> =
-        t.par_iter().map(|&k| thin(points, k).map(|th| th.kept.len())).collect();
-    Ok(DecayCurve { thresholds: t, kept: kept? })
+    Ok(Thinner::new(points, thresholds)?.decay_curve())
+}
+
+/// Pairs of samples the neighbour lists may hold (16 bytes each) before a pass falls back to
+/// the k-d tree.
+fn pair_budget(n: usize) -> f64 {
+    (48 * n + 100_000) as f64
+}
+
+/// The estimated number of unordered sample pairs strictly closer than each threshold, from
+/// the distances of an even stride of up to 256 samples to all samples (deterministic; it only
+/// chooses how a count is computed, never what it is).
+fn estimated_pairs(points: &Matrix, thresholds: &[f64]) -> Vec<f64> {
+    let n = points.rows();
+    if n < 2 {
+        return vec![0.0; thresholds.len()];
+    }
+    let samples = (64_000_000 / n).clamp(16, 256).min(n);
+    let stride = n / samples;
+    let mut bounds: Vec<f64> = thresholds.iter().map(|k| k * k).collect();
+    bounds.sort_by(f64::total_cmp);
+    // hist[b]: sampled distances below bounds[b] but not below bounds[b - 1].
+    let hist = (0..samples)
+        .into_par_iter()
+        .fold(
+            || vec![0usize; bounds.len() + 1],
+            |mut h, s| {
+                let q = points.row(s * stride);
+                for j in (0..n).filter(|&j| j != s * stride) {
+                    let d = sq_dist(q, points.row(j));
+                    h[bounds.partition_point(|&b| b <= d)] += 1;
+                }
+                h
+            },
+        )
+        .reduce(
+            || vec![0usize; bounds.len() + 1],
+            |mut a, b| {
+                a.iter_mut().zip(b).for_each(|(x, y)| *x += y);
+                a
+            },
+        );
+    let scale = n as f64 / samples as f64 / 2.0;
+    thresholds
+        .iter()
+        .map(|&k| {
+            let below = bounds.partition_point(|&b| b < k * k);
+            hist[..=below].iter().sum::<usize>() as f64 * scale
+        })
+        .collect()
+}
+
+/// For every sample, the earlier samples strictly within a radius, sorted by (squared
+/// distance, index).
+struct EarlierWithin {
+    radius2: f64,
+    start: Vec<usize>,
+    pairs: Vec<(f64, u32)>,
+}
+
+impl EarlierWithin {
+    fn new(tree: &KeptTree, points: &Matrix, radius2: f64) -> EarlierWithin {
+        let n = points.rows();
+        let lists: Vec<Vec<(f64, u32)>> = (0..n)
+            .into_par_iter()
+            .map_init(Vec::new, |stack, i| {
+                let mut v = Vec::new();
+                tree.within(points.row(i), radius2, stack, |j, d| {
+                    if j < i {
+                        v.push((d, j as u32));
+                    }
+                });
+                v.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                v
+            })
+            .collect();
+        let mut start = Vec::with_capacity(n + 1);
+        start.push(0);
+        for l in &lists {
+            start.push(start[start.len() - 1] + l.len());
+        }
+        let pairs = lists.into_iter().flatten().collect();
+        EarlierWithin { radius2, start, pairs }
+    }
+
+    fn of(&self, i: usize) -> &[(f64, u32)] {
+        &self.pairs[self.start[i]..self.start[i + 1]]
+    }
+
+    /// The kept count of thinning at squared threshold `t2 <= radius2`.
+    fn count(&self, t2: f64) -> usize {
+        let n = self.start.len() - 1;
+        let mut kept = vec![false; n];
+        let mut count = 0;
+        for i in 0..n {
+            let covered = self.of(i).iter().take_while(|(d, _)| *d < t2).any(|&(_, j)| kept[j as usize]);
+            if !covered {
+                kept[i] = true;
+                count += 1;
+            }
+        }
+        count
+    }
+}
+
+/// The kept count of thinning at squared threshold `t2` without neighbour lists: against the
+/// kept samples directly while they are few, then through the k-d tree; the last sample's
+/// witness is tried first (consecutive samples are usually close).
+fn count_far(tree: &KeptTree, points: &Matrix, t2: f64) -> usize {
+    const DIRECT: usize = 256;
+    let mut pass = tree.pass();
+    let mut kept: Vec<usize> = Vec::new();
+    let mut witness: Option<usize> = None;
+    for i in 0..points.rows() {
+        let q = points.row(i);
+        if let Some(w) = witness
+            && sq_dist(q, points.row(w)) < t2
+        {
+            continue;
+        }
+        let found = if kept.len() <= DIRECT {
+            kept.iter().copied().find(|&j| sq_dist(q, points.row(j)) < t2)
+        } else {
+            pass.any_within(q, t2)
+        };
+        match found {
+            Some(j) => witness = Some(j),
+            None => {
+                kept.push(i);
+                pass.keep(i);
+                witness = Some(i);
+            }
+        }
+    }
+    kept.len()
 }
 
 /// The knee of a decay curve (see the module docs).

@@ -12,6 +12,7 @@
 //! triphones, frames or files.
 
 mod coder;
+mod knn;
 mod star;
 
 pub use coder::{AxisOrder, AxisSpread, Coding, StarCoder, Weighting};

@@ -339,13 +339,11 @@ fn shell_pieces(
     let k = params.graph_neighbors.min(m - 1);
     // Symmetric k-NN graph with Euclidean edge lengths.
     let mut adjacency: Vec<Vec<(usize, f64)>> = vec![Vec::new(); m];
+    // The k nearest by (squared distance, index), from a k-d tree: the same set as sorting
+    // all pairs, in O(m log m).
+    let tree = crate::knn::Tree::new(points, &nodes);
     for a in 0..m {
-        let mut d: Vec<(f64, usize)> = (0..m)
-            .filter(|&b| b != a)
-            .map(|b| (norm2(&sub(points.row(nodes[a]), points.row(nodes[b]))), b))
-            .collect();
-        d.select_nth_unstable_by(k - 1, |x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
-        for &(d2, b) in &d[..k] {
+        for (d2, b) in tree.nearest(points.row(nodes[a]), k, a) {
             let w = d2.sqrt();
             adjacency[a].push((b, w));
             adjacency[b].push((a, w));

@@ -215,7 +215,9 @@ pub fn build(
     // Thinning at the knee of the decay curve (or a fixed threshold).
     progress.stage("thinning", None);
     let thresholds = triseme_lle::thinning::default_thresholds(&lip_vectors, 40)?;
-    let curve = triseme_lle::decay_curve(&lip_vectors, &thresholds)?;
+    // One thinner for the curve and the chosen threshold (they share a k-d tree and lists).
+    let thinner = triseme_lle::Thinner::new(&lip_vectors, &thresholds)?;
+    let curve = thinner.decay_curve();
     let (threshold, automatic) = match config.lle.threshold {
         Threshold::Fixed(k) => (k, false),
         Threshold::Auto(_) => match triseme_lle::knee(&curve) {
@@ -223,7 +225,7 @@ pub fn build(
             None => (0.0, true),
         },
     };
-    let thinning = triseme_lle::thin(&lip_vectors, threshold)?;
+    let thinning = thinner.thin(threshold)?;
     let kept_points = thinning.kept_points(&lip_vectors);
     let thinning_summary = ThinningSummary {
         threshold,
