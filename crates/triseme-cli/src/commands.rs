@@ -10,6 +10,10 @@ use crate::progress::Bars;
 use crate::{EmbedCommand, EvalArgs, SynthArgs, print_stdout, read_list};
 
 pub(crate) fn synth(args: SynthArgs, bars: &Bars) -> Result<()> {
+    if let Some(list) = &args.batch {
+        return crate::batch::run(&args, list, bars);
+    }
+    let Some(output) = args.output.clone() else { anyhow::bail!("--output is required without --batch") };
     let t0 = std::time::Instant::now();
     let model = Model::load(&args.model)?;
     let config = model.config()?;
@@ -51,10 +55,10 @@ pub(crate) fn synth(args: SynthArgs, bars: &Bars) -> Result<()> {
     let synth = Synthesizer::new(&model, args.rule)?;
     let result = synth.synthesize(&phones, &options)?;
     let took = t1.elapsed();
-    write_animation(&model, &result.animation, &args.output)?;
+    write_animation(&model, &result.animation, &output)?;
     bars.note(&format!(
         "{}: {} frames at {} fps, rule {}, cost {:.3} (model loaded in {:.1} ms, synthesis {:.1} ms)",
-        args.output.display(),
+        output.display(),
         result.animation.frames.frames(),
         options.fps,
         args.rule.name(),

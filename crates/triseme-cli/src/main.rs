@@ -1,6 +1,7 @@
 //! `triseme`: build a nonlinear viseme model from a talking-face corpus, inspect it, and
 //! synthesise mouth motion with it.
 
+mod batch;
 mod commands;
 mod progress;
 
@@ -162,8 +163,12 @@ struct SynthArgs {
     /// The model bundle.
     model: PathBuf,
     /// The target timing: a TextGrid (tier `phones`), HTK .lab, TIMIT .phn or triseme JSON alignment.
-    #[arg(long, required_unless_present_any = ["text", "audio"], conflicts_with_all = ["text", "audio"])]
+    #[arg(long, required_unless_present_any = ["text", "audio", "batch"], conflicts_with_all = ["text", "audio"])]
     alignment: Option<PathBuf>,
+    /// Many outputs in one process, on all cores: a tab-separated list, one line per output
+    /// (`alignment|text|audio<TAB>INPUT<TAB>OUTPUT[<TAB>TRANSCRIPT]`, see the README).
+    #[arg(long, conflicts_with_all = ["alignment", "text", "audio", "timing", "output"])]
+    batch: Option<PathBuf>,
     /// Synthesise this text: words through the CMU dictionary, durations from the model.
     #[arg(long, conflicts_with = "audio")]
     text: Option<String>,
@@ -183,8 +188,8 @@ struct SynthArgs {
     #[arg(long)]
     timing: Option<PathBuf>,
     /// Output file: .npy (T×P×3 landmarks, the corpus's convention), .csv (coefficients).
-    #[arg(short, long)]
-    output: PathBuf,
+    #[arg(short, long, required_unless_present = "batch")]
+    output: Option<PathBuf>,
     /// Output frames per second (default: the corpus's).
     #[arg(long)]
     fps: Option<f64>,

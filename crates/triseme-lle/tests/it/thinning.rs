@@ -121,3 +121,45 @@ proptest! {
         }
     }
 }
+
+/// The naive rule with squared distances (the comparison `thin` makes), for exact equality.
+fn naive_sq(points: &Matrix, k: f64) -> (Vec<usize>, Vec<usize>) {
+    let sq = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>();
+    let mut kept: Vec<usize> = Vec::new();
+    let mut rep = Vec::new();
+    for i in 0..points.rows() {
+        let best = kept
+            .iter()
+            .enumerate()
+            .map(|(p, &j)| (p, sq(points.row(i), points.row(j))))
+            .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+        match best {
+            Some((p, d)) if d < k * k => rep.push(p),
+            _ => {
+                rep.push(kept.len());
+                kept.push(i);
+            }
+        }
+    }
+    (kept, rep)
+}
+
+#[test]
+fn the_shared_thinner_equals_the_naive_rule_at_every_threshold() {
+    // Enough points that the small thresholds go through the neighbour lists and the large ones
+    // through the k-d tree (TRISEME_LLE_TRACE=1 shows which); plus a threshold beyond the grid.
+    let pts = star::points(&StarConfig::new(6000, 3)).unwrap();
+    let grid = default_thresholds(&pts, 16).unwrap();
+    let thinner = triseme_lle::Thinner::new(&pts, &grid).unwrap();
+    let curve = thinner.decay_curve();
+    assert_eq!(curve, decay_curve(&pts, &grid).unwrap());
+    for (&k, &count) in grid.iter().zip(&curve.kept).step_by(3).chain([(&(grid[15] * 1.5), &0)]) {
+        let (kept, rep) = naive_sq(&pts, k);
+        if count > 0 {
+            assert_eq!(count, kept.len(), "k = {k}");
+        }
+        let t = thinner.thin(k).unwrap();
+        assert_eq!(t.kept, kept, "k = {k}");
+        assert_eq!(t.representative, rep, "k = {k}");
+    }
+}
