@@ -221,6 +221,11 @@ impl Pass<'_> {
         }
     }
 
+    /// Whether original sample `i` is kept.
+    pub(crate) fn is_kept(&self, i: usize) -> bool {
+        self.kept[self.tree.pos_of[i]]
+    }
+
     /// Lower bound of the squared distance from `q` to the kept samples under node `id`.
     fn kept_bound(&self, q: &[f64], id: usize) -> f64 {
         let dim = self.tree.dim;

@@ -149,7 +149,7 @@ impl<'a> Thinner<'a> {
                 let (how, count) = match self.lists_for(t2) {
                     _ if t2 == 0.0 => ("zero", n),
                     Some(lists) => ("lists", lists.count(t2)),
-                    None => ("tree", count_far(&self.tree, self.points, t2)),
+                    None => ("tree", count_far(&self.tree, self.lists.as_ref(), self.points, t2)),
                 };
                 if trace {
                     eprintln!(
@@ -261,14 +261,14 @@ fn pair_budget(n: usize) -> f64 {
 }
 
 /// The estimated number of unordered sample pairs strictly closer than each threshold, from
-/// the distances of an even stride of up to 256 samples to all samples (deterministic; it only
+/// the distances of an even stride of up to 64 samples to all samples (deterministic; it only
 /// chooses how a count is computed, never what it is).
 fn estimated_pairs(points: &Matrix, thresholds: &[f64]) -> Vec<f64> {
     let n = points.rows();
     if n < 2 {
         return vec![0.0; thresholds.len()];
     }
-    let samples = (64_000_000 / n).clamp(16, 256).min(n);
+    let samples = (16_000_000 / n).clamp(16, 64).min(n);
     let stride = n / samples;
     let mut bounds: Vec<f64> = thresholds.iter().map(|k| k * k).collect();
     bounds.sort_by(f64::total_cmp);
@@ -358,8 +358,8 @@ impl EarlierWithin {
 
 /// The kept count of thinning at squared threshold `t2` without neighbour lists: against the
 /// kept samples directly while they are few, then through the k-d tree; the last sample's
-/// witness is tried first (consecutive samples are usually close).
-fn count_far(tree: &KeptTree, points: &Matrix, t2: f64) -> usize {
+/// witness and the neighbour lists (a smaller radius) are tried first.
+fn count_far(tree: &KeptTree, lists: Option<&EarlierWithin>, points: &Matrix, t2: f64) -> usize {
     const DIRECT: usize = 256;
     let mut pass = tree.pass();
     let mut kept: Vec<usize> = Vec::new();
@@ -371,7 +371,11 @@ fn count_far(tree: &KeptTree, points: &Matrix, t2: f64) -> usize {
         {
             continue;
         }
-        let found = if kept.len() <= DIRECT {
+        // A kept sample within the lists' (smaller) radius also lies within the threshold.
+        let near = lists.and_then(|l| l.of(i).iter().find(|&&(_, j)| pass.is_kept(j as usize)));
+        let found = if let Some(&(_, j)) = near {
+            Some(j as usize)
+        } else if kept.len() <= DIRECT {
             kept.iter().copied().find(|&j| sq_dist(q, points.row(j)) < t2)
         } else {
             pass.any_within(q, t2)
