@@ -2,6 +2,7 @@
 //! synthesise mouth motion with it.
 
 mod alignment_args;
+mod batch;
 mod commands;
 mod progress;
 mod values;
@@ -174,6 +175,10 @@ struct SynthArgs {
     alignment: Option<PathBuf>,
     #[command(flatten)]
     read: alignment_args::AlignmentArgs,
+    /// Many outputs in one process, on all cores: a tab-separated list, one line per output
+    /// (`alignment|text|audio<TAB>INPUT<TAB>OUTPUT[<TAB>TRANSCRIPT]`, see the README).
+    #[arg(long, conflicts_with_all = ["alignment", "text", "audio", "timing", "output"])]
+    batch: Option<PathBuf>,
     /// Synthesise this text: words through the CMU dictionary, durations from the model.
     #[arg(long, conflicts_with = "audio")]
     text: Option<String>,
@@ -195,8 +200,8 @@ struct SynthArgs {
     /// Output, by extension: .glb (glTF mesh with morph-target animation), .npy (T×P×3
     /// landmarks, the corpus's convention), .csv (face-PCA coefficients), or a directory (or a
     /// path without extension) for one OBJ per frame.
-    #[arg(short, long)]
-    output: PathBuf,
+    #[arg(short, long, required_unless_present = "batch")]
+    output: Option<PathBuf>,
     /// Output frames per second (default: the corpus's).
     #[arg(long, allow_negative_numbers = true, value_parser = values::positive)]
     fps: Option<f64>,
