@@ -58,6 +58,9 @@ pub enum Error {
     /// The corpus is too small or too degenerate for a step of the build.
     #[error("{0}")]
     Insufficient(String),
+    /// Character output (mouth cues, blendshapes, rig retargeting) failed.
+    #[error("character output: {0}")]
+    Rig(triseme_rig::RigError),
 }
 
 macro_rules! from_stage {
@@ -79,4 +82,5 @@ from_stage!(
     Lexicon(triseme_lexicon::LexiconError),
     Align(triseme_align::AlignError),
     Animation(triseme_animation::AnimationError),
+    Rig(triseme_rig::RigError),
 );

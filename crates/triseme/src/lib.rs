@@ -17,6 +17,7 @@ pub mod figures;
 pub mod model;
 pub mod preview;
 pub mod progress;
+pub mod rig;
 pub mod synth;
 pub mod text;
 
