@@ -14,24 +14,15 @@ pub(crate) fn synth(args: SynthArgs, bars: &Bars) -> Result<()> {
     let model = Model::load(&args.model)?;
     let config = model.config()?;
     let load = t0.elapsed();
-    let (phones, words) = if let Some(path) = &args.alignment {
-        triseme::corpus::read_alignment(path, &config.corpus.phone_tier)?
-    } else if let Some(text) = &args.text {
-        let timed = triseme::text::timing(&model, text, args.rate, args.guess_unknown)?;
-        let guessed: Vec<&str> = timed.transcript.guessed().map(|w| w.written.as_str()).collect();
-        if !guessed.is_empty() {
-            bars.note(&format!("not in the dictionary, pronounced by rule: {}", guessed.join(", ")));
-        }
-        (timed.alignment, Some(timed.words))
-    } else if let (Some(audio), Some(transcript)) = (&args.audio, &args.transcript) {
-        let aligned = triseme::audio::align_file(audio, transcript)?;
-        if triseme::audio::ALIGNER == "even" {
-            bars.note("this build has no PocketSphinx: the phones are spread evenly over the speech (build with --features pocketsphinx for forced alignment)");
-        }
-        (aligned.alignment, Some(aligned.words))
-    } else {
-        unreachable!("clap requires --alignment, --text or --audio");
+    let source = crate::rig::TimingSource {
+        alignment: args.alignment.as_deref(),
+        text: args.text.as_deref(),
+        audio: args.audio.as_deref(),
+        transcript: args.transcript.as_deref(),
+        rate: args.rate,
+        guess_unknown: args.guess_unknown,
     };
+    let (phones, words) = target_phones(&model, &config, &source, bars)?;
     if let Some(path) = &args.timing {
         triseme_formats::write_alignment_textgrid(
             path,
@@ -51,7 +42,18 @@ pub(crate) fn synth(args: SynthArgs, bars: &Bars) -> Result<()> {
     let synth = Synthesizer::new(&model, args.rule)?;
     let result = synth.synthesize(&phones, &options)?;
     let took = t1.elapsed();
-    write_animation(&model, &result.animation, &args.output)?;
+    crate::rig::write_synth_output(
+        &model,
+        &result.animation,
+        &phones,
+        &crate::rig::SynthFormat {
+            format: args.format,
+            extended_shapes: &args.extended_shapes,
+            min_cue: args.min_cue,
+            sound_file: &source.sound_file(),
+        },
+        &args.output,
+    )?;
     bars.note(&format!(
         "{}: {} frames at {} fps, rule {}, cost {:.3} (model loaded in {:.1} ms, synthesis {:.1} ms)",
         args.output.display(),
@@ -63,6 +65,36 @@ pub(crate) fn synth(args: SynthArgs, bars: &Bars) -> Result<()> {
         took.as_secs_f64() * 1e3
     ));
     Ok(())
+}
+
+/// The target timing of a synthesis: an alignment file, text through the dictionary and the
+/// model's durations, or audio force-aligned to its transcript.
+pub(crate) fn target_phones(
+    model: &Model,
+    config: &triseme::BuildConfig,
+    source: &crate::rig::TimingSource<'_>,
+    bars: &Bars,
+) -> Result<(triseme_core::Alignment, Option<Vec<triseme_core::WordSegment>>)> {
+    Ok(if let Some(path) = source.alignment {
+        triseme::corpus::read_alignment(path, &config.corpus.phone_tier)?
+    } else if let Some(text) = source.text {
+        let timed = triseme::text::timing(model, text, source.rate, source.guess_unknown)?;
+        let guessed: Vec<&str> = timed.transcript.guessed().map(|w| w.written.as_str()).collect();
+        if !guessed.is_empty() {
+            bars.note(&format!("not in the dictionary, pronounced by rule: {}", guessed.join(", ")));
+        }
+        (timed.alignment, Some(timed.words))
+    } else if let (Some(audio), Some(transcript)) = (source.audio, source.transcript) {
+        let aligned = triseme::audio::align_file(audio, transcript)?;
+        if triseme::audio::ALIGNER == "even" {
+            bars.note("this build has no PocketSphinx: the phones are spread evenly over the speech (build with --features pocketsphinx for forced alignment)");
+        }
+        (aligned.alignment, Some(aligned.words))
+    } else {
+        anyhow::bail!(
+            "give the timing: --alignment FILE, --text \"...\", or --audio WAV --transcript \"...\""
+        );
+    })
 }
 
 /// Writes an animation by the output's extension.

@@ -3,6 +3,7 @@
 
 mod commands;
 mod progress;
+mod rig;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -125,6 +126,8 @@ enum Command {
     /// Run one analysis stage alone on an N×D point set (NPY, f32 or f64).
     #[command(subcommand)]
     Embed(EmbedCommand),
+    /// Animate a glTF rig (.glb) whose morph targets have ARKit names with synthesised lip sync.
+    Retarget(rig::RetargetArgs),
 }
 
 #[derive(Subcommand)]
@@ -182,9 +185,20 @@ struct SynthArgs {
     /// Also write the timing used (TextGrid with words and phones tiers).
     #[arg(long)]
     timing: Option<PathBuf>,
-    /// Output file: .npy (T×P×3 landmarks, the corpus's convention), .csv (coefficients).
+    /// Output file: .npy (T×P×3 landmarks, the corpus's convention), .csv (coefficients),
+    /// .glb, a directory (OBJ per frame), or .tsv (Rhubarb mouth cues); see --format.
     #[arg(short, long)]
     output: PathBuf,
+    /// Write character output instead: rhubarb (TSV), rhubarb-json, rhubarb-xml, arkit (Live
+    /// Link Face CSV of the 52 ARKit blendshapes). Default: by extension.
+    #[arg(long)]
+    format: Option<triseme::rig::CharacterFormat>,
+    /// Rhubarb's extended mouth shapes to use (any of G, H, X; "" for the basic six).
+    #[arg(long, default_value = "GHX")]
+    extended_shapes: String,
+    /// Shortest mouth cue in seconds (shorter ones merge into a neighbour; closures are kept).
+    #[arg(long, default_value_t = triseme_rig::rhubarb::DEFAULT_MIN_CUE)]
+    min_cue: f64,
     /// Output frames per second (default: the corpus's).
     #[arg(long)]
     fps: Option<f64>,
@@ -332,6 +346,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Synth(args) => commands::synth(args, &bars)?,
         Command::Eval(args) => commands::eval(args, &bars)?,
         Command::Embed(cmd) => commands::embed(cmd, &bars)?,
+        Command::Retarget(args) => rig::retarget(args, &bars)?,
         Command::View { animation, audio, output, title } => {
             let info = triseme_view::write_page_from_files(&output, &animation, audio.as_deref(), &title)?;
             triseme::Progress::note(

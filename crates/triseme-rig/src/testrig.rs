@@ -44,8 +44,8 @@ const MOUTH_Y: f64 = -0.045;
 const MOUTH_HALF: f64 = 0.024;
 const EYE_Y: f64 = 0.02;
 const EYE_X: f64 = 0.03;
-const LATS: usize = 40;
-const LONS: usize = 56;
+const LATS: usize = 28;
+const LONS: usize = 40;
 
 fn smoothstep(a: f64, b: f64, x: f64) -> f64 {
     let t = ((x - a) / (b - a)).clamp(0.0, 1.0);

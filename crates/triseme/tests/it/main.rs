@@ -2,6 +2,7 @@
 
 mod bad_input;
 mod bundle;
+mod characters;
 mod planted;
 mod synth;
 
