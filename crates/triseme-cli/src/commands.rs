@@ -280,6 +280,7 @@ pub(crate) fn demo(out: &Path, corpus_dir: &Path, text: &str, bars: &Bars) -> Re
         write_animation(&model, &result.animation, &p)?;
         written.push((format!("\"{text}\" as .{ext}"), p));
     }
+    written.extend(crate::rig::demo_outputs(&model, &result.animation, &timed.alignment, out)?);
     let page = out.join("sentence.html");
     let glb = std::fs::read(out.join("sentence.glb")).context("reading the demo's .glb")?;
     triseme_view::write_page(&page, &glb, None, text)?;

@@ -157,3 +157,31 @@ pub(crate) fn retarget(args: RetargetArgs, bars: &Bars) -> Result<()> {
     ));
     Ok(())
 }
+
+/// The demo's character outputs: Rhubarb cues, the ARKit CSV, and the test rig animated with
+/// them (when run from the repository root, where `fixtures/rig/head.glb` is).
+pub(crate) fn demo_outputs(
+    model: &Model,
+    animation: &triseme_core::Animation,
+    phones: &triseme_core::Alignment,
+    out: &Path,
+) -> Result<Vec<(String, PathBuf)>> {
+    let calibration = triseme::rig::calibration(model)?;
+    let mut written = Vec::new();
+    for (format, name, what) in [
+        (CharacterFormat::Rhubarb, "sentence.rhubarb.tsv", "Rhubarb mouth cues (A-H, X)"),
+        (CharacterFormat::Arkit, "sentence.arkit.csv", "ARKit blendshape weights (Live Link Face CSV)"),
+    ] {
+        let path = out.join(name);
+        triseme::rig::write(&path, format, &calibration, animation, phones, CueOptions::default(), "")?;
+        written.push((what.to_owned(), path));
+    }
+    let rig = Path::new("fixtures/rig/head.glb");
+    if rig.is_file() {
+        let weights = triseme::rig::arkit(&calibration, animation, phones)?;
+        let path = out.join("sentence.rig.glb");
+        triseme::rig::retarget(rig, &Default::default(), &weights, &path)?;
+        written.push(("the CC0 test rig driven by those weights".to_owned(), path));
+    }
+    Ok(written)
+}

@@ -357,3 +357,38 @@ fn without_webgl_the_page_says_so() {
     let error = attr(&state, "data-error").unwrap_or_default();
     assert!(error.starts_with("this browser cannot draw WebGL"), "{state:?}");
 }
+
+/// The CC0 test rig of `fixtures/rig` retargeted as `triseme retarget` does (here with a jaw that
+/// opens linearly over 3 s at 25 fps, so the test needs no model).
+fn retargeted_rig() -> Vec<u8> {
+    let mut glb = triseme_rig::glb::Glb::parse(&triseme_rig::testrig::head_glb(), "head.glb").unwrap();
+    let jaw = triseme_rig::arkit::index_of("jawOpen").unwrap();
+    let times: Vec<f32> = (0..75).map(|i| (i as f32 + 0.5) / 25.0).collect();
+    let weights: Vec<[f32; 52]> = (0..75)
+        .map(|i| {
+            let mut w = [0.0; 52];
+            w[jaw] = i as f32 / 74.0;
+            w
+        })
+        .collect();
+    let map = triseme_rig::glb::NameMap::default();
+    triseme_rig::glb::add_weight_animation(&mut glb, "head.glb", &map, &times, &weights, "lip sync").unwrap();
+    glb.to_bytes()
+}
+
+#[test]
+fn a_retargeted_rig_plays_in_the_viewer() {
+    let exe = chromium_or_skip!();
+    let page = write("rig.html", &retargeted_rig(), None);
+    let state = body_state(&exe, &format!("{}?t=1.0", page.url), &[]);
+    assert_eq!(attr(&state, "data-ready"), Some("1"), "{state:?}");
+    assert_eq!(attr(&state, "data-error"), None, "{state:?}");
+    assert_eq!(attr(&state, "data-duration"), Some("3.000"), "{state:?}");
+    let closed = Shot::take(&exe, &format!("{}?t=0.02", page.url), 5000);
+    let open = Shot::take(&exe, &format!("{}?t=2.9", page.url), 5000);
+    let changed = closed.changed(&open);
+    println!("drawn: {:.4} / {:.4}; changed {changed:.4}", closed.drawn(), open.drawn());
+    assert!(closed.drawn() > 0.05 && open.drawn() > 0.05, "blank");
+    // The rig's jawOpen target moves the chin by 2 cm: visible pixels.
+    assert!(changed > 0.002, "the jaw did not move: {changed}");
+}
