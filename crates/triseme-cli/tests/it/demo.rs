@@ -38,6 +38,8 @@ fn the_demo_writes_what_the_readme_lists_and_the_same_bytes_twice() {
     let names: Vec<&str> = got.keys().map(String::as_str).collect();
     for name in
         ["model.tsm", "sentence.glb", "sentence.npy", "sentence.html", "sentence.TextGrid", "sentence.gif"]
+            .into_iter()
+            .chain(["sentence.rhubarb.tsv", "sentence.arkit.csv", "sentence.rig.glb"])
     {
         assert!(got.contains_key(name), "{name} missing from {names:?}");
         assert!(

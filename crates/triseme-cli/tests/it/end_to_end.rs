@@ -4,7 +4,7 @@ use crate::{stderr, triseme};
 
 /// A model of the fixture corpus built once by the binary, in a temporary directory kept for
 /// the process's lifetime.
-fn model() -> &'static str {
+pub(crate) fn model() -> &'static str {
     static PATH: OnceLock<(tempfile::TempDir, String)> = OnceLock::new();
     &PATH
         .get_or_init(|| {

@@ -1,6 +1,7 @@
 //! Integration tests of the `triseme` binary: whole commands, as a user runs them.
 
 mod bad_input;
+mod characters;
 mod demo;
 mod end_to_end;
 
