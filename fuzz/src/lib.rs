@@ -156,3 +156,22 @@ pub fn fixture() -> &'static Fixture {
         Fixture { model, bytes }
     })
 }
+
+/// Binary glTF (a user's rig for `triseme retarget`): an accepted file writes and reads back
+/// equal, and adding a weight animation either succeeds with a file that reads back with one
+/// more animation, or fails with an error (never a panic).
+pub fn check_rig_glb(bytes: &[u8]) {
+    use triseme_rig::glb::{Glb, NameMap, add_weight_animation};
+    let Ok(glb) = Glb::parse(bytes, "fuzz") else { return };
+    let back = Glb::parse(&glb.to_bytes(), "back").expect("a written glb reads back");
+    assert_eq!(back.json, glb.json);
+    let mut rig = glb.clone();
+    let times = [0.02f32, 0.06];
+    let frames = [[0.5f32; 52], [1.0f32; 52]];
+    let before = rig.json.get("animations").and_then(|a| a.as_array()).map_or(0, Vec::len);
+    if add_weight_animation(&mut rig, "fuzz", &NameMap::default(), &times, &frames, "fuzz").is_ok() {
+        let out = Glb::parse(&rig.to_bytes(), "out").expect("a retargeted glb reads back");
+        let after = out.json["animations"].as_array().expect("animations").len();
+        assert_eq!(after, before + 1);
+    }
+}

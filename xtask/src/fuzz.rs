@@ -58,6 +58,11 @@ pub const TARGETS: &[Target] = &[
     Target { name: "wav", what: "WAV (triseme_align::decode_wav_native + prepare_clip)", max_len: 8192 },
     Target { name: "bundle", what: "model bundle (triseme::Model::from_bytes)", max_len: 1024 },
     Target { name: "synth", what: "Synthesizer::synthesize on arbitrary alignments", max_len: 2048 },
+    Target {
+        name: "rig_glb",
+        what: "binary glTF rig (triseme_rig::glb::Glb::parse + add_weight_animation)",
+        max_len: 8192,
+    },
 ];
 
 /// Options of `fuzz`.
@@ -272,6 +277,34 @@ impl FinalStats {
     }
 }
 
+/// A one-triangle rig with two morph targets named `names` (the test rig of
+/// `fixtures/rig` is larger than the target's `-max_len`).
+fn tiny_rig(names: [&str; 2]) -> Vec<u8> {
+    let floats: [f32; 27] = [
+        0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, -0.1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.1,
+        0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+    ];
+    let bin: Vec<u8> = floats.iter().flat_map(|v| v.to_le_bytes()).collect();
+    let json = serde_json::json!({
+        "asset": {"version": "2.0"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{
+            "primitives": [{"attributes": {"POSITION": 0}, "targets": [{"POSITION": 1}, {"POSITION": 2}]}],
+            "extras": {"targetNames": names}
+        }],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0.0, 0.0, 0.0], "max": [1.0, 1.0, 0.0]},
+            {"bufferView": 0, "byteOffset": 36, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0.0, -0.1, 0.0], "max": [0.0, 0.0, 0.0]},
+            {"bufferView": 0, "byteOffset": 72, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0.0, 0.0, 0.0], "max": [0.0, 0.1, 0.0]}
+        ],
+        "bufferViews": [{"buffer": 0, "byteLength": bin.len()}],
+        "buffers": [{"byteLength": bin.len()}]
+    });
+    triseme_rig::glb::Glb { json, bin: Some(bin) }.to_bytes()
+}
+
 /// Writes the seed inputs of `target` into `dir` (created; existing files, such as inputs the
 /// fuzzer found, are kept) and returns how many files `dir` holds.
 pub fn write_seeds(root: &Path, target: &str, dir: &Path) -> Result<usize> {
@@ -298,6 +331,10 @@ pub fn write_seeds(root: &Path, target: &str, dir: &Path) -> Result<usize> {
             }
         }
         "obj" => put("face_topology.obj", &fs::read(grid.join("face_topology.obj"))?)?,
+        "rig_glb" => {
+            put("triangle-arkit-names.glb", &tiny_rig(["jawOpen", "mouthClose"]))?;
+            put("triangle-other-names.glb", &tiny_rig(["Mouth_Open", "MBP"]))?;
+        }
         "npy" => {
             let npy = fs::read(grid.join("utterances/bbal7s.npy"))?;
             let (shape, data) = npy_f16_body(&npy).context("fixtures/grid-s1/utterances/bbal7s.npy")?;

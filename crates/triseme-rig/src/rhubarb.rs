@@ -443,6 +443,97 @@ mod tests {
         assert_eq!(v["metadata"]["duration"], 0.47);
     }
 
+    fn calibration() -> Calibration {
+        let r = crate::Range { low: 0.0, median: 10.0, high: 20.0 };
+        Calibration {
+            frames: 100,
+            ranges: vec![r; MouthFeatures::NAMES.len()],
+            closed_gap: 1.0,
+            speech_gap_median: 3.0,
+            speech_gap_wide: 6.0,
+            bilabial_samples: 10,
+        }
+    }
+
+    fn frames(gaps: &[f64]) -> Vec<MouthFeatures> {
+        gaps.iter().map(|&gap| MouthFeatures { gap, width: 10.0, ..MouthFeatures::default() }).collect()
+    }
+
+    fn alignment(phones: &[(Phoneme, f64, f64)]) -> Alignment {
+        Alignment::new(
+            phones
+                .iter()
+                .map(|&(phoneme, start, end)| triseme_core::PhoneSegment { phoneme, start, end })
+                .collect(),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn cues_follow_the_gap_and_merge_short_ones_but_keep_closures() {
+        use Phoneme::*;
+        let a =
+            alignment(&[(SIL, 0.0, 0.2), (B, 0.2, 0.28), (AA, 0.28, 0.6), (F, 0.6, 0.68), (SIL, 0.68, 0.8)]);
+        // 20 frames at 25 fps: rest, a 2-frame closure of B, open wide, one half-open frame
+        // inside the AA (shorter than the minimum cue), F with the lip near the teeth, rest.
+        let gaps = [
+            0.0, 0.0, 0.0, 0.0, 0.0, 0.5, 0.5, 8.0, 8.0, 8.0, 4.0, 8.0, 8.0, 8.0, 8.0, 2.0, 2.0, 0.0, 0.0,
+            0.0,
+        ];
+        let timing = FrameTiming { fps: 25.0, start: 0.0, end: 0.8 };
+        let got_cues =
+            super::cues(&frames(&gaps), &a, &calibration(), timing, CueOptions::default()).unwrap();
+        let got: Vec<(f64, f64, char)> =
+            got_cues.iter().map(|c| (c.start, c.end, c.shape.letter())).collect();
+        assert_eq!(
+            got,
+            [(0.0, 0.2, 'X'), (0.2, 0.28, 'A'), (0.28, 0.6, 'D'), (0.6, 0.68, 'G'), (0.68, 0.8, 'X')],
+            "the 40 ms C inside the D merges into it"
+        );
+        // With no minimum the in-between C stays; a 1-frame closure survives any minimum.
+        let none = CueOptions { min_cue: 0.0, ..CueOptions::default() };
+        let fine = super::cues(&frames(&gaps), &a, &calibration(), timing, none).unwrap();
+        assert!(fine.iter().any(|c| c.shape == Shape::C && c.start == 0.4 && c.end == 0.44), "{fine:?}");
+        let mut one = gaps;
+        one[6] = 8.0;
+        let long = CueOptions { min_cue: 0.2, ..CueOptions::default() };
+        let merged = super::cues(&frames(&one), &a, &calibration(), timing, long).unwrap();
+        assert!(merged.iter().any(|c| c.shape == Shape::A && c.end - c.start < 0.05), "{merged:?}");
+        for w in merged.windows(2) {
+            assert_eq!(w[0].end, w[1].start);
+            assert_ne!(w[0].shape, w[1].shape);
+        }
+        // Without extended shapes: G → A, X → A.
+        let basic = CueOptions { set: "".parse().unwrap(), ..CueOptions::default() };
+        let b = super::cues(&frames(&gaps), &a, &calibration(), timing, basic).unwrap();
+        assert!(b.iter().all(|c| !matches!(c.shape, Shape::G | Shape::H | Shape::X)), "{b:?}");
+        assert!(
+            cues(
+                &frames(&gaps),
+                &a,
+                &calibration(),
+                FrameTiming { fps: 0.0, ..timing },
+                CueOptions::default()
+            )
+            .is_err()
+        );
+    }
+
+    #[test]
+    fn rounded_lips_are_e_or_f() {
+        let cal = calibration();
+        let rounded = MouthFeatures { gap: 2.0, width: 2.0, ..MouthFeatures::default() };
+        assert_eq!(shape_of(&rounded, Phoneme::UW, &cal), Shape::F);
+        assert_eq!(shape_of(&MouthFeatures { gap: 4.0, ..rounded }, Phoneme::AO, &cal), Shape::E);
+        let wide = MouthFeatures { gap: 4.0, width: 10.0, ..MouthFeatures::default() };
+        assert_eq!(shape_of(&wide, Phoneme::L, &cal), Shape::H);
+        assert_eq!(shape_of(&wide, Phoneme::EH, &cal), Shape::C);
+        assert_eq!(shape_of(&MouthFeatures { gap: 2.0, ..wide }, Phoneme::S, &cal), Shape::B);
+        // A bilabial nearly closed is drawn closed; a wide-open one is not.
+        assert_eq!(shape_of(&MouthFeatures { gap: 2.0, ..wide }, Phoneme::M, &cal), Shape::A);
+        assert_eq!(shape_of(&MouthFeatures { gap: 7.0, ..wide }, Phoneme::M, &cal), Shape::D);
+    }
+
     #[test]
     fn extended_shapes_fall_back_like_rhubarb() {
         let basic: ShapeSet = "".parse().unwrap();
