@@ -45,8 +45,8 @@ fn build_then_check_passes_and_check_catches_each_kind_of_drift() {
     let s = Scratch::new("cycle");
     let recipes = registry();
     let report = build(&s.ctx, &recipes, None).unwrap();
-    // Every generated file is new: the golden table and the 126 GRID files.
-    assert_eq!(report.changed.len(), 127, "{report:?}");
+    // Every generated file is new: the golden table, the 126 GRID files and the test rig.
+    assert_eq!(report.changed.len(), 128, "{report:?}");
     assert!(s.ctx.fixtures.join(MANIFEST_NAME).is_file());
     let clean = check(&s.ctx, &recipes, None).unwrap();
     assert_eq!(clean.problems, Vec::<String>::new());
