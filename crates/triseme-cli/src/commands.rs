@@ -18,28 +18,16 @@ pub(crate) fn synth(args: SynthArgs, bars: &Bars) -> Result<()> {
     let model = Model::load(&args.model)?;
     let config = model.config()?;
     let load = t0.elapsed();
-    let (phones, words) = if let Some(path) = &args.alignment {
-        let read = triseme::corpus::read_alignment_with(path, &args.read.options(&config.corpus.phone_tier))?;
-        bars.note(&format!("{}: {}", path.display(), read.note()));
-        (read.phones, read.words)
-    } else if let Some(text) = &args.text {
-        let timed = triseme::text::timing(&model, text, args.rate, args.guess_unknown)?;
-        let guessed: Vec<&str> = timed.transcript.guessed().map(|w| w.written.as_str()).collect();
-        if !guessed.is_empty() {
-            bars.note(&format!("not in the dictionary, pronounced by rule: {}", guessed.join(", ")));
-        }
-        (timed.alignment, Some(timed.words))
-    } else if let (Some(audio), Some(transcript)) = (&args.audio, &args.transcript) {
-        let aligned = triseme::audio::align_file(audio, transcript)?;
-        if triseme::audio::ALIGNER == "even" {
-            bars.note("this build has no PocketSphinx: the phones are spread evenly over the speech (build with --features pocketsphinx for forced alignment)");
-        }
-        (aligned.alignment, Some(aligned.words))
-    } else {
-        anyhow::bail!(
-            "synth needs one of --alignment, --text, --audio (with --transcript): the timing to animate"
-        );
+    let source = crate::rig::TimingSource {
+        alignment: args.alignment.as_deref(),
+        text: args.text.as_deref(),
+        audio: args.audio.as_deref(),
+        transcript: args.transcript.as_deref(),
+        rate: args.rate,
+        guess_unknown: args.guess_unknown,
+        read: Some(args.read.options(&config.corpus.phone_tier)),
     };
+    let (phones, words) = target_phones(&model, &config, &source, bars)?;
     if let Some(path) = &args.timing {
         triseme_formats::write_alignment_textgrid(
             path,
@@ -62,7 +50,18 @@ pub(crate) fn synth(args: SynthArgs, bars: &Bars) -> Result<()> {
     let t1 = std::time::Instant::now();
     let result = synth.synthesize(&phones, &options)?;
     let took = t1.elapsed();
-    write_animation(&model, &result.animation, &output)?;
+    crate::rig::write_synth_output(
+        &model,
+        &result.animation,
+        &phones,
+        &crate::rig::SynthFormat {
+            format: args.format,
+            extended_shapes: &args.extended_shapes,
+            min_cue: args.min_cue,
+            sound_file: &source.sound_file(),
+        },
+        &output,
+    )?;
     bars.note(&format!(
         "{}: {} frames at {} fps, rule {}, path cost {:.3} (the chosen triphones' substitution costs \
          plus their join costs, which are negative cosines, so it can be below 0; lower is a closer \
@@ -96,6 +95,43 @@ pub(crate) fn resolve_mode(
         return SynthMode::Averaged;
     }
     mode
+}
+
+/// The target timing of a synthesis: an alignment file, text through the dictionary and the
+/// model's durations, or audio force-aligned to its transcript.
+pub(crate) fn target_phones(
+    model: &Model,
+    config: &triseme::BuildConfig,
+    source: &crate::rig::TimingSource<'_>,
+    bars: &Bars,
+) -> Result<(triseme_core::Alignment, Option<Vec<triseme_core::WordSegment>>)> {
+    Ok(if let Some(path) = source.alignment {
+        match &source.read {
+            Some(options) => {
+                let read = triseme::corpus::read_alignment_with(path, options)?;
+                bars.note(&format!("{}: {}", path.display(), read.note()));
+                (read.phones, read.words)
+            }
+            None => triseme::corpus::read_alignment(path, &config.corpus.phone_tier)?,
+        }
+    } else if let Some(text) = source.text {
+        let timed = triseme::text::timing(model, text, source.rate, source.guess_unknown)?;
+        let guessed: Vec<&str> = timed.transcript.guessed().map(|w| w.written.as_str()).collect();
+        if !guessed.is_empty() {
+            bars.note(&format!("not in the dictionary, pronounced by rule: {}", guessed.join(", ")));
+        }
+        (timed.alignment, Some(timed.words))
+    } else if let (Some(audio), Some(transcript)) = (source.audio, source.transcript) {
+        let aligned = triseme::audio::align_file(audio, transcript)?;
+        if triseme::audio::ALIGNER == "even" {
+            bars.note("this build has no PocketSphinx: the phones are spread evenly over the speech (build with --features pocketsphinx for forced alignment)");
+        }
+        (aligned.alignment, Some(aligned.words))
+    } else {
+        anyhow::bail!(
+            "synth needs one of --alignment, --text, --audio (with --transcript): the timing to animate"
+        );
+    })
 }
 
 /// Writes an animation by the output's extension.
@@ -363,6 +399,7 @@ pub(crate) fn demo(out: &Path, corpus_dir: &Path, text: &str, bars: &Bars) -> Re
         write_animation(&model, &result.animation, &p)?;
         written.push((format!("\"{text}\" as .{ext}"), p));
     }
+    written.extend(crate::rig::demo_outputs(&model, &result.animation, &timed.alignment, out)?);
     let page = out.join("sentence.html");
     let glb = std::fs::read(out.join("sentence.glb")).context("reading the demo's .glb")?;
     triseme_view::write_page(&page, &glb, None, text)?;

@@ -5,6 +5,7 @@ mod alignment_args;
 mod batch;
 mod commands;
 mod progress;
+mod rig;
 mod values;
 
 use std::path::{Path, PathBuf};
@@ -132,6 +133,8 @@ enum Command {
     /// Run one analysis stage alone on an N×D point set (NPY, f32 or f64).
     #[command(subcommand)]
     Embed(EmbedCommand),
+    /// Animate a glTF rig (.glb) whose morph targets have ARKit names with synthesised lip sync.
+    Retarget(rig::RetargetArgs),
 }
 
 #[derive(Subcommand)]
@@ -198,10 +201,20 @@ struct SynthArgs {
     #[arg(long)]
     timing: Option<PathBuf>,
     /// Output, by extension: .glb (glTF mesh with morph-target animation), .npy (T×P×3
-    /// landmarks, the corpus's convention), .csv (face-PCA coefficients), or a directory (or a
-    /// path without extension) for one OBJ per frame.
+    /// landmarks, the corpus's convention), .csv (face-PCA coefficients), a directory (or a
+    /// path without extension) for one OBJ per frame, or .tsv (Rhubarb mouth cues); see --format.
     #[arg(short, long, required_unless_present = "batch")]
     output: Option<PathBuf>,
+    /// Write character output instead: rhubarb (TSV), rhubarb-json, rhubarb-xml, arkit (Live
+    /// Link Face CSV of the 52 ARKit blendshapes). Default: by extension.
+    #[arg(long)]
+    format: Option<triseme::rig::CharacterFormat>,
+    /// Rhubarb's extended mouth shapes to use (any of G, H, X; "" for the basic six).
+    #[arg(long, default_value = "GHX")]
+    extended_shapes: String,
+    /// Shortest mouth cue in seconds (shorter ones merge into a neighbour; closures are kept).
+    #[arg(long, default_value_t = triseme_rig::rhubarb::DEFAULT_MIN_CUE)]
+    min_cue: f64,
     /// Output frames per second (default: the corpus's).
     #[arg(long, allow_negative_numbers = true, value_parser = values::positive)]
     fps: Option<f64>,
@@ -392,6 +405,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Synth(args) => commands::synth(args, &bars)?,
         Command::Eval(args) => commands::eval(args, &bars)?,
         Command::Embed(cmd) => commands::embed(cmd, &bars)?,
+        Command::Retarget(args) => rig::retarget(args, &bars)?,
         Command::View { animation, audio, output, title } => {
             let info = triseme_view::write_page_from_files(&output, &animation, audio.as_deref(), &title)?;
             triseme::Progress::note(

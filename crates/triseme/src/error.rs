@@ -61,6 +61,9 @@ pub enum Error {
     /// The corpus is too small or too degenerate for a step of the build.
     #[error("{0}")]
     Insufficient(String),
+    /// Character output (mouth cues, blendshapes, rig retargeting) failed.
+    #[error("character output: {0}")]
+    Rig(triseme_rig::RigError),
 }
 
 macro_rules! from_stage {
@@ -83,4 +86,5 @@ from_stage!(
     Align(triseme_align::AlignError),
     Animation(triseme_animation::AnimationError),
     Window(triseme_window::WindowError),
+    Rig(triseme_rig::RigError),
 );

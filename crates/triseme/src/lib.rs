@@ -19,6 +19,7 @@ pub mod holdout;
 pub mod model;
 pub mod preview;
 pub mod progress;
+pub mod rig;
 pub mod stability;
 pub mod synth;
 pub mod text;
