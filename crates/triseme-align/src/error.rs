@@ -91,8 +91,32 @@ pub enum AlignError {
         /// The offending value.
         value: f32,
     },
-    /// The clip's sample rate is 0.
-    #[error("{origin}: sample rate {sample_rate} Hz is not usable")]
+    /// The path is not a regular file (a directory, `/dev/zero`, a FIFO).
+    #[error("{origin}: {what}, not a regular file; give the path of a WAV file")]
+    NotAFile {
+        /// The path.
+        origin: String,
+        /// What it is, e.g. `a character device`.
+        what: &'static str,
+    },
+    /// The file is larger than [`crate::wav::MAX_WAV_BYTES`].
+    #[error(
+        "{origin}: {bytes} bytes is more than the {limit}-byte limit for a WAV file (about 2 hours of 16-bit 16 kHz stereo); cut the audio into shorter files"
+    )]
+    TooLarge {
+        /// The file.
+        origin: String,
+        /// Its size (or the bytes read before giving up).
+        bytes: u64,
+        /// The limit.
+        limit: u64,
+    },
+    /// The clip's sample rate is outside what speech audio can have.
+    #[error(
+        "{origin}: sample rate {sample_rate} Hz is not usable (expected {} to {} Hz; speech needs at least 4 kHz)",
+        crate::wav::MIN_SAMPLE_RATE,
+        crate::wav::MAX_SAMPLE_RATE
+    )]
     BadSampleRate {
         /// The file or clip.
         origin: String,

@@ -29,11 +29,63 @@ pub const MAX_SAMPLE_MAGNITUDE: f32 = 65_536.0;
 /// The origin named in errors about a clip that did not come from a file.
 pub const CLIP_ORIGIN: &str = "<audio clip>";
 
-/// Reads a WAV file and returns it as 16 kHz mono (see [`decode_wav`]).
+/// Lowest sample rate accepted: 4 kHz (telephone speech is 8 kHz; below 4 kHz the band that
+/// carries speech is gone, and a "1 Hz" WAV is a broken header, not audio).
+pub const MIN_SAMPLE_RATE: u32 = 4_000;
+
+/// Highest sample rate accepted: 768 kHz (the highest rate audio interfaces offer).
+pub const MAX_SAMPLE_RATE: u32 = 768_000;
+
+/// Largest WAV file read: 512 MiB (2.3 hours of 16-bit 16 kHz stereo, 47 minutes of 16-bit
+/// 48 kHz stereo). Decoding needs about 4 bytes per sample frame more, resampling as much
+/// again at 16 kHz: `docs/bad-input.md` lists the measured peak memory.
+pub const MAX_WAV_BYTES: u64 = 512 << 20;
+
+/// Reads a WAV file and returns it as 16 kHz mono (see [`decode_wav`]). The path must be a
+/// regular file of at most [`MAX_WAV_BYTES`]; `/dev/zero` or a FIFO is refused before reading.
 pub fn read_wav(path: &Path) -> Result<AudioClip, AlignError> {
+    use std::io::Read;
     let origin = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|source| AlignError::Io { origin: origin.clone(), source })?;
+    let io = |source| AlignError::Io { origin: origin.clone(), source };
+    let file = std::fs::File::open(path).map_err(io)?;
+    let meta = file.metadata().map_err(io)?;
+    if !meta.is_file() {
+        return Err(AlignError::NotAFile { origin: origin.clone(), what: file_kind(&meta) });
+    }
+    let too_large = |bytes| AlignError::TooLarge { origin: origin.clone(), bytes, limit: MAX_WAV_BYTES };
+    if meta.len() > MAX_WAV_BYTES {
+        return Err(too_large(meta.len()));
+    }
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    file.take(MAX_WAV_BYTES + 1).read_to_end(&mut bytes).map_err(io)?;
+    if bytes.len() as u64 > MAX_WAV_BYTES {
+        return Err(too_large(bytes.len() as u64));
+    }
     decode_wav(&bytes, &origin)
+}
+
+fn file_kind(meta: &std::fs::Metadata) -> &'static str {
+    let t = meta.file_type();
+    if t.is_dir() {
+        return "a directory";
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_char_device() {
+            return "a character device";
+        }
+        if t.is_block_device() {
+            return "a block device";
+        }
+        if t.is_fifo() {
+            return "a named pipe (FIFO)";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    "not a file"
 }
 
 /// Decodes WAV bytes (`origin` names them in errors) and returns 16 kHz mono.
@@ -51,11 +103,26 @@ pub fn decode_wav(bytes: &[u8], origin: &str) -> Result<AudioClip, AlignError> {
 pub fn decode_wav_native(bytes: &[u8], origin: &str) -> Result<AudioClip, AlignError> {
     check_signature(bytes, origin)?;
     let fmt = scan_fmt(bytes);
-    let mut reader = hound::WavReader::new(Cursor::new(bytes)).map_err(|e| header_error(e, fmt, origin))?;
+    if let Some(f) = fmt
+        && !decodable(f)
+    {
+        // Valid WAV encodings this crate does not decode (64-bit float, ADPCM, A-law, ...):
+        // said as such, before hound calls them malformed.
+        return Err(AlignError::Unsupported { origin: origin.to_owned(), detail: describe_format(fmt) });
+    }
+    // hound does not skip the pad byte after an odd-sized chunk (RIFF pads every chunk to an
+    // even length), so a valid file with, say, a 3-byte `LIST` chunk before `data` would read as
+    // truncated: hand it the fmt and data chunks alone, in a canonical header.
+    let canonical = canonical_header(bytes);
+    let source: Box<dyn std::io::Read + '_> = match &canonical {
+        Some((header, data_start)) => Box::new(std::io::Read::chain(&header[..], &bytes[*data_start..])),
+        None => Box::new(Cursor::new(bytes)),
+    };
+    let mut reader = hound::WavReader::new(source).map_err(|e| header_error(e, fmt, origin))?;
     let spec = reader.spec();
     let channels = usize::from(spec.channels);
-    if spec.sample_rate == 0 {
-        return Err(AlignError::BadSampleRate { origin: origin.to_owned(), sample_rate: 0 });
+    if !(MIN_SAMPLE_RATE..=MAX_SAMPLE_RATE).contains(&spec.sample_rate) {
+        return Err(AlignError::BadSampleRate { origin: origin.to_owned(), sample_rate: spec.sample_rate });
     }
     let frames = reader.duration() as usize;
     // The header's frame count is not trusted for the allocation: a 60-byte file may claim 4 G frames.
@@ -106,7 +173,7 @@ pub fn decode_wav_native(bytes: &[u8], origin: &str) -> Result<AudioClip, AlignE
 /// Checks a clip (sample rate, not empty, finite samples within [`MAX_SAMPLE_MAGNITUDE`], not silent) and returns it at
 /// [`TARGET_SAMPLE_RATE`]. `origin` names the clip in errors.
 pub fn prepare_clip(clip: &AudioClip, origin: &str) -> Result<AudioClip, AlignError> {
-    if clip.sample_rate == 0 {
+    if !(MIN_SAMPLE_RATE..=MAX_SAMPLE_RATE).contains(&clip.sample_rate) {
         return Err(AlignError::BadSampleRate { origin: origin.to_owned(), sample_rate: clip.sample_rate });
     }
     if clip.samples.is_empty() {
@@ -224,6 +291,59 @@ fn scan_fmt(bytes: &[u8]) -> Option<FmtInfo> {
     None
 }
 
+/// Whether hound decodes this encoding (integer PCM of 8 to 32 bits, 32-bit float); `false`
+/// for valid WAV encodings it does not.
+fn decodable(f: FmtInfo) -> bool {
+    match f.tag {
+        0x0001 => (1..=32).contains(&f.bits),
+        0x0003 => f.bits == 32,
+        // Unknown tags are left to hound, which names what it finds.
+        0x0002 | 0x0006 | 0x0007 | 0x0011 | 0x0055 => false,
+        _ => true,
+    }
+}
+
+/// A canonical `RIFF`/`WAVE` header holding the first `fmt ` chunk and the `data` chunk's
+/// header, and where the data start in `bytes`: chunks are walked with their pad bytes. `None`
+/// when the chunks cannot be walked to a `data` chunk (hound then reads the file as it is and
+/// reports what is wrong).
+fn canonical_header(bytes: &[u8]) -> Option<(Vec<u8>, usize)> {
+    let mut pos = 12usize;
+    let mut fmt: Option<&[u8]> = None;
+    let mut odd_before_data = false;
+    while pos.checked_add(8)? <= bytes.len() {
+        let id = &bytes[pos..pos + 4];
+        let size = u32::from_le_bytes(bytes[pos + 4..pos + 8].try_into().ok()?) as usize;
+        let body = pos + 8;
+        if id == b"data" {
+            if !odd_before_data {
+                return None;
+            }
+            let fmt = fmt?;
+            let mut header = Vec::with_capacity(44 + fmt.len());
+            header.extend_from_slice(b"RIFF");
+            let riff = 4 + 8 + fmt.len() + 8 + size;
+            header.extend_from_slice(&u32::try_from(riff).unwrap_or(u32::MAX).to_le_bytes());
+            header.extend_from_slice(b"WAVE");
+            header.extend_from_slice(b"fmt ");
+            header.extend_from_slice(&(fmt.len() as u32).to_le_bytes());
+            header.extend_from_slice(fmt);
+            header.extend_from_slice(b"data");
+            header.extend_from_slice(&(size as u32).to_le_bytes());
+            return Some((header, body));
+        }
+        if id == b"fmt " {
+            // An odd-sized fmt chunk is not canonicalised (every real one is 16, 18 or 40 bytes).
+            fmt = Some(bytes.get(body..body.checked_add(size)?)?).filter(|f| f.len() % 2 == 0);
+        }
+        if size % 2 == 1 {
+            odd_before_data = true;
+        }
+        pos = body.checked_add(size)?.checked_add(size & 1)?;
+    }
+    None
+}
+
 fn describe_format(fmt: Option<FmtInfo>) -> String {
     match fmt {
         None => "format not recognised".to_owned(),
@@ -239,7 +359,8 @@ fn describe_format(fmt: Option<FmtInfo>) -> String {
                 _ => "unknown encoding",
             };
             format!(
-                "format tag 0x{tag:04x} ({name}), {bits} bits per sample; decoded are 8/16/24/32-bit integer PCM and 32-bit IEEE float"
+                "format tag 0x{tag:04x} ({name}), {bits} bits per sample{}; decoded are 8/16/24/32-bit integer PCM and 32-bit IEEE float",
+                if decodable(FmtInfo { tag, bits }) { "" } else { " (a valid WAV encoding, not one this build decodes: convert it, e.g. `sox in.wav -b 16 -e signed-integer out.wav`)" }
             )
         }
     }

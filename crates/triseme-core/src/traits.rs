@@ -58,6 +58,10 @@ pub struct Registered {
     pub filled: Vec<usize>,
     /// Missing frames that could not be filled (gap too long, or at an edge with no neighbour).
     pub unfilled: Vec<usize>,
+    /// Frames with implausible coordinates (a landmark far outside the face, a head pose that
+    /// fits the stable landmarks far worse than the sequence's others), dropped as missing
+    /// before gap filling; each is also in `filled` or `unfilled`.
+    pub outliers: Vec<usize>,
 }
 
 /// Rigid alignment of landmark frames to a common reference (paper §2: "brought into

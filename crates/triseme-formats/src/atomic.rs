@@ -6,7 +6,49 @@
 //! should use it too for their outputs (model bundles, exports).
 
 use std::io::{self, BufWriter, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// Temporary files and folders being written now, so that an interrupted process can remove
+/// them ([`remove_in_flight`], called by the CLI's SIGINT/SIGTERM handler).
+static IN_FLIGHT: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn track(path: &Path) {
+    if let Ok(mut g) = IN_FLIGHT.lock() {
+        g.push(path.to_path_buf());
+    }
+}
+
+fn untrack(path: &Path) {
+    if let Ok(mut g) = IN_FLIGHT.lock()
+        && let Some(i) = g.iter().position(|p| p == path)
+    {
+        g.swap_remove(i);
+    }
+}
+
+/// Removes every temporary file and folder that a write of this process has open now, and
+/// returns how many there were. For a signal handler: after it, the process should exit
+/// without finishing the writes (their targets are left as they were before).
+pub fn remove_in_flight() -> usize {
+    let paths = match IN_FLIGHT.lock() {
+        Ok(mut g) => std::mem::take(&mut *g),
+        Err(_) => return 0,
+    };
+    for p in &paths {
+        if p.is_dir() {
+            let _ = std::fs::remove_dir_all(p);
+        } else {
+            let _ = std::fs::remove_file(p);
+        }
+    }
+    paths.len()
+}
+
+/// The paths [`remove_in_flight`] would remove now (for tests).
+pub fn in_flight() -> Vec<PathBuf> {
+    IN_FLIGHT.lock().map(|g| g.clone()).unwrap_or_default()
+}
 
 /// Writes `path` atomically: `write` receives a buffered writer to a temporary file in the
 /// same directory; if it returns `Ok`, the data are flushed, synced to disk and the temporary
@@ -65,11 +107,93 @@ where
         return Err(io::Error::new(io::ErrorKind::NotFound, message).into());
     }
     let temp = builder.tempfile_in(dir)?;
+    let temp_path = temp.path().to_path_buf();
+    track(&temp_path);
     // On any early return `temp` is dropped, which deletes the temporary file.
-    let mut buffered = BufWriter::new(temp);
-    write(&mut buffered)?;
-    let temp = buffered.into_inner().map_err(io::IntoInnerError::into_error)?;
-    temp.as_file().sync_all()?;
-    temp.persist(path).map_err(|e| e.error)?;
-    Ok(())
+    let result = (|| {
+        let mut buffered = BufWriter::new(temp);
+        write(&mut buffered)?;
+        let temp = buffered.into_inner().map_err(io::IntoInnerError::into_error)?;
+        temp.as_file().sync_all()?;
+        temp.persist(path).map_err(|e| e.error)?;
+        Ok(())
+    })();
+    untrack(&temp_path);
+    result
+}
+
+/// Replaces the folder `dir` as a whole: `fill` writes the new contents into a temporary
+/// folder beside it (`.NAME.XXXXXX.tmp`); only when it succeeds is the old folder (if any)
+/// moved aside, the new one renamed into place and the old one removed. A failure (a full
+/// disk, an error in `fill`, a signal) leaves `dir` as it was and no temporary folder, so a
+/// reader never sees a mix of old and new files.
+///
+/// The caller decides whether an existing `dir` may be replaced (it is removed entirely).
+pub fn replace_dir_with<F, E>(dir: &Path, fill: F) -> Result<(), E>
+where
+    F: FnOnce(&Path) -> Result<(), E>,
+    E: From<io::Error>,
+{
+    let parent = match dir.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let name = dir.file_name().ok_or_else(|| {
+        io::Error::new(io::ErrorKind::InvalidInput, format!("{} does not name a folder", dir.display()))
+    })?;
+    if !parent.is_dir() {
+        let message = if parent.exists() {
+            format!("{} is not a directory", parent.display())
+        } else {
+            format!("directory {} does not exist", parent.display())
+        };
+        return Err(io::Error::new(io::ErrorKind::NotFound, message).into());
+    }
+    let mut prefix = std::ffi::OsString::from(".");
+    prefix.push(name);
+    prefix.push(".");
+    let temp = tempfile::Builder::new().prefix(&prefix).suffix(".tmp").tempdir_in(parent)?;
+    let temp_path = temp.path().to_path_buf();
+    track(&temp_path);
+    let result = (|| {
+        fill(&temp_path)?;
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            let mode = 0o777 & !current_umask();
+            std::fs::set_permissions(&temp_path, std::fs::Permissions::from_mode(mode))?;
+        }
+        if dir.exists() {
+            let mut old_name = prefix.clone();
+            old_name.push(format!("{}.old", std::process::id()));
+            let old = parent.join(old_name);
+            std::fs::rename(dir, &old)?;
+            if let Err(e) = std::fs::rename(&temp_path, dir) {
+                let _ = std::fs::rename(&old, dir);
+                return Err(e.into());
+            }
+            let _ = std::fs::remove_dir_all(&old);
+        } else {
+            std::fs::rename(&temp_path, dir)?;
+        }
+        Ok(())
+    })();
+    untrack(&temp_path);
+    // After a successful rename there is nothing left at the temporary path; otherwise the
+    // guard removes the temporary folder and what it holds.
+    drop(temp);
+    result
+}
+
+/// The process's umask (read by setting and restoring it is not possible in safe Rust, so
+/// the permissions of a plain new folder are used: create one and look).
+#[cfg(unix)]
+fn current_umask() -> u32 {
+    use std::os::unix::fs::PermissionsExt;
+    let probe = tempfile::tempdir().ok().and_then(|d| {
+        let p = d.path().join("probe");
+        std::fs::create_dir(&p).ok()?;
+        std::fs::metadata(&p).ok().map(|m| m.permissions().mode())
+    });
+    probe.map_or(0o022, |mode| !mode & 0o777)
 }

@@ -285,6 +285,36 @@ pub enum FormatErrorKind {
         /// Vertices given.
         count: usize,
     },
+    /// More than one tier has the name asked for, so which one is meant is unclear.
+    #[error(
+        "{} tiers are named {name:?} (tiers {}, names compared ignoring case); rename all but one",
+        positions.len(),
+        positions.iter().map(|p| p.to_string()).collect::<Vec<_>>().join(" and ")
+    )]
+    AmbiguousTier {
+        /// The name asked for.
+        name: String,
+        /// The tiers' 1-based positions.
+        positions: Vec<usize>,
+    },
+    /// The path names something other than a regular file (a directory, a device, a FIFO).
+    #[error("{what}, not a regular file; give the path of a file")]
+    NotAFile {
+        /// What the path is, e.g. `a character device`.
+        what: &'static str,
+    },
+    /// The file is larger than a reader accepts (see [`crate::limits`]).
+    #[error("{bytes} bytes is more than the {limit}-byte limit for a {kind} file; {hint}")]
+    TooLarge {
+        /// The file's size (or the bytes read before giving up).
+        bytes: u64,
+        /// The limit.
+        limit: u64,
+        /// Which kind of file, e.g. `text`.
+        kind: &'static str,
+        /// What to do.
+        hint: &'static str,
+    },
     /// A value this format cannot represent (writers only).
     #[error("cannot write {detail}")]
     Unrepresentable {

@@ -255,8 +255,13 @@ pub fn obj_sequence_name(prefix: &str, t: usize, frames: usize) -> String {
 /// naming the frame and its time, then `v x y z` lines (shortest round-trip `f32` numbers) and
 /// 1-based `f a b c` lines, the layout [`write_obj`](crate::write_obj) uses. `prefix` must be a
 /// plain file-name part (non-empty, no path separator). Everything is checked before the first
-/// file is written: finite coordinates, triangle indices below the point count. Files left from
-/// a longer earlier sequence are not removed.
+/// file is written: finite coordinates, triangle indices below the point count.
+///
+/// The folder is replaced as a whole ([`atomic::replace_dir_with`]): the frames are written
+/// into a temporary folder beside it, which is renamed over `dir` only when every frame is
+/// written, so no frame of an older, longer sequence stays behind and a failure (a full disk)
+/// leaves the old folder as it was. An existing `dir` that holds anything but `.obj` files is
+/// refused rather than replaced (it is not an OBJ sequence). The returned paths are in `dir`.
 pub fn write_obj_sequence(
     dir: &Path,
     animation: &Animation,
@@ -287,32 +292,79 @@ pub fn write_obj_sequence(
         Ok(())
     };
     check().map_err(|e| e.with_origin(&origin))?;
-    std::fs::create_dir_all(dir).map_err(|e| FormatError::io(dir, e))?;
+    if dir.exists() {
+        check_replaceable_sequence(dir)?;
+    } else if let Some(parent) = dir.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent).map_err(|e| FormatError::io(parent, e))?;
+    }
 
     let frames = animation.frames.frames();
     let mut faces = String::with_capacity(triangles.len() * 16);
     for tri in triangles {
         let _ = writeln!(faces, "f {} {} {}", tri[0] + 1, tri[1] + 1, tri[2] + 1);
     }
-    let mut paths = Vec::with_capacity(frames);
-    let mut text = String::new();
-    for t in 0..frames {
-        text.clear();
-        let _ = writeln!(
-            text,
-            "# triseme OBJ sequence: frame {t} of {frames}, t = {:.*} s",
-            CSV_TIME_DECIMALS,
-            keyframe_time(t, animation.fps)
-        );
-        for p in animation.frames.frame(t).chunks_exact(3) {
-            let _ = writeln!(text, "v {} {} {}", p[0], p[1], p[2]);
+    let names: Vec<String> = (0..frames).map(|t| obj_sequence_name(prefix, t, frames)).collect();
+    let write_all = |temp: &Path| -> Result<(), FormatError> {
+        let mut text = String::new();
+        for (t, name) in names.iter().enumerate() {
+            text.clear();
+            let _ = writeln!(
+                text,
+                "# triseme OBJ sequence: frame {t} of {frames}, t = {:.*} s",
+                CSV_TIME_DECIMALS,
+                keyframe_time(t, animation.fps)
+            );
+            for p in animation.frames.frame(t).chunks_exact(3) {
+                let _ = writeln!(text, "v {} {} {}", p[0], p[1], p[2]);
+            }
+            text.push_str(&faces);
+            let shown = dir.join(name);
+            let io = |e: std::io::Error| FormatError::io(&shown, e);
+            let mut f = std::fs::File::create(temp.join(name)).map_err(io)?;
+            f.write_all(text.as_bytes()).map_err(io)?;
+            f.sync_all().map_err(io)?;
         }
-        text.push_str(&faces);
-        let path = dir.join(obj_sequence_name(prefix, t, frames));
-        atomic::write_with(&path, |w| w.write_all(text.as_bytes())).map_err(|e| FormatError::io(&path, e))?;
-        paths.push(path);
+        Ok(())
+    };
+    atomic::replace_dir_with(dir, write_all)
+        .map_err(|e| if e.origin == MEMORY_ORIGIN { e.with_origin(dir.display().to_string()) } else { e })?;
+    Ok(names.into_iter().map(|n| dir.join(n)).collect())
+}
+
+/// An existing folder may be replaced by an OBJ sequence only when it holds nothing but `.obj`
+/// files (an earlier sequence): anything else means the path is not what it claims.
+fn check_replaceable_sequence(dir: &Path) -> Result<(), FormatError> {
+    let origin = dir.display().to_string();
+    let meta = std::fs::symlink_metadata(dir).map_err(|e| FormatError::io(dir, e))?;
+    if !meta.is_dir() {
+        return Err(FormatError::new(
+            origin,
+            None,
+            FormatErrorKind::Unrepresentable {
+                detail: "an OBJ sequence here: the path exists and is not a folder; give a new folder name".into(),
+            },
+        ));
     }
-    Ok(paths)
+    let entries = std::fs::read_dir(dir).map_err(|e| FormatError::io(dir, e))?;
+    for e in entries {
+        let e = e.map_err(|e| FormatError::io(dir, e))?;
+        let path = e.path();
+        let is_obj = e.file_type().is_ok_and(|t| t.is_file())
+            && path.extension().is_some_and(|x| x.eq_ignore_ascii_case("obj"));
+        if !is_obj {
+            return Err(FormatError::new(
+                origin,
+                None,
+                FormatErrorKind::Unrepresentable {
+                    detail: format!(
+                        "an OBJ sequence over this folder: it holds {:?}, which is not an OBJ frame; give a new or empty folder",
+                        e.file_name().to_string_lossy()
+                    ),
+                },
+            ));
+        }
+    }
+    Ok(())
 }
 
 // ---------------------------------------------------------------------------------------------

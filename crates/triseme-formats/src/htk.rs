@@ -21,7 +21,7 @@ const HTK_UNITS_PER_SECOND: f64 = 1e7;
 
 /// Reads an HTK label file.
 pub fn read_htk_lab(path: &Path) -> Result<Alignment, FormatError> {
-    let bytes = std::fs::read(path).map_err(|e| FormatError::io(path, e))?;
+    let bytes = crate::limits::read_capped(path, crate::limits::MAX_TEXT_BYTES, "text")?;
     parse_htk_lab(&bytes, &path.display().to_string())
 }
 
@@ -198,7 +198,7 @@ pub fn read_timit_phn(path: &Path) -> Result<Alignment, FormatError> {
 
 /// Reads a TIMIT-style `.phn` file whose sample numbers are at `sample_rate` Hz.
 pub fn read_timit_phn_with_rate(path: &Path, sample_rate: u32) -> Result<Alignment, FormatError> {
-    let bytes = std::fs::read(path).map_err(|e| FormatError::io(path, e))?;
+    let bytes = crate::limits::read_capped(path, crate::limits::MAX_TEXT_BYTES, "text")?;
     parse_timit_phn_with_rate(&bytes, &path.display().to_string(), sample_rate)
 }
 

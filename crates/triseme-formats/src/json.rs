@@ -23,7 +23,7 @@ pub const JSON_VERSION: u64 = 1;
 
 /// Reads a JSON alignment file.
 pub fn read_json_alignment(path: &Path) -> Result<TimedTranscript, FormatError> {
-    let bytes = std::fs::read(path).map_err(|e| FormatError::io(path, e))?;
+    let bytes = crate::limits::read_capped(path, crate::limits::MAX_TEXT_BYTES, "text")?;
     parse_json_alignment(&bytes, &path.display().to_string())
 }
 

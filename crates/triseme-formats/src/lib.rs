@@ -27,6 +27,7 @@ mod export;
 pub mod gltf;
 mod htk;
 mod json;
+pub mod limits;
 mod npy;
 mod obj;
 mod text;

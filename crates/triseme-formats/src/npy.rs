@@ -6,7 +6,6 @@
 //! 128-byte file claiming a `(2**40,)` shape fails at once.
 
 use std::fmt::Write as _;
-use std::fs::File;
 use std::io::{BufReader, Read, Write};
 use std::path::Path;
 
@@ -180,8 +179,7 @@ impl NpyArray {
 /// straight into the element vector, after checking its length against the file's.
 pub fn read_npy(path: &Path) -> Result<NpyArray, FormatError> {
     let origin = path.display().to_string();
-    let file = File::open(path).map_err(|e| FormatError::io(path, e))?;
-    let len = file.metadata().map_err(|e| FormatError::io(path, e))?.len();
+    let (file, len) = crate::limits::open_regular(path, crate::limits::MAX_NPY_BYTES, "NPY")?;
     read_from(&mut BufReader::new(file), len, &origin)
 }
 

@@ -21,7 +21,7 @@ const IGNORED: &[&str] = &["vt", "vn", "vp", "o", "g", "s", "usemtl", "mtllib", 
 
 /// Reads an OBJ file.
 pub fn read_obj(path: &Path) -> Result<Mesh, FormatError> {
-    let bytes = std::fs::read(path).map_err(|e| FormatError::io(path, e))?;
+    let bytes = crate::limits::read_capped(path, crate::limits::MAX_TEXT_BYTES, "text")?;
     parse_obj(&bytes, &path.display().to_string())
 }
 

@@ -163,7 +163,7 @@ pub enum TextGridFormat {
 /// Reads a TextGrid file (long or short text format; UTF-8 with or without BOM, or UTF-16 with
 /// BOM).
 pub fn read_textgrid(path: &Path) -> Result<TextGrid, FormatError> {
-    let bytes = std::fs::read(path).map_err(|e| FormatError::io(path, e))?;
+    let bytes = crate::limits::read_capped(path, crate::limits::MAX_TEXT_BYTES, "text")?;
     parse_textgrid(&bytes, &path.display().to_string())
 }
 
@@ -248,6 +248,14 @@ impl TextGrid {
 
     /// Like [`TextGrid::tier`], but a missing tier is an error listing the tiers present.
     pub fn find_tier(&self, name: &str) -> Result<&Tier, FormatError> {
+        let same: Vec<usize> =
+            (0..self.tiers.len()).filter(|&i| self.tiers[i].name().eq_ignore_ascii_case(name)).collect();
+        if same.len() > 1 {
+            return Err(self.error(
+                None,
+                FormatErrorKind::AmbiguousTier { name: name.to_owned(), positions: same.iter().map(|i| i + 1).collect() },
+            ));
+        }
         self.tier(name).ok_or_else(|| {
             self.error(
                 None,

@@ -59,7 +59,7 @@ pub enum RegistrationError {
     },
     /// A sequence with no frame that has all coordinates finite.
     #[error(
-        "{sequence}: none of its {frames} frames is valid (every frame has a NaN or infinite coordinate)"
+        "{sequence}: none of its {frames} frames is valid (every frame has a NaN or infinite coordinate, or implausible coordinates far outside the face)"
     )]
     NoValidFrame {
         /// The sequence's name.

@@ -118,6 +118,24 @@ fn degenerate(sequence: impl Display, frame: usize, d: Degeneracy) -> Registrati
     RegistrationError::Degenerate { sequence: sequence.to_string(), frame, singular_values }
 }
 
+fn centroid(shape: &[[f64; 3]]) -> [f64; 3] {
+    let n = shape.len().max(1) as f64;
+    let mut c = [0.0f64; 3];
+    for p in shape {
+        for k in 0..3 {
+            c[k] += p[k] / n;
+        }
+    }
+    c
+}
+
+/// RMS distance of `shape`'s points from their centroid.
+fn reference_radius(shape: &[[f64; 3]]) -> f64 {
+    let n = shape.len().max(1) as f64;
+    let c = centroid(shape);
+    (shape.iter().map(|p| (0..3).map(|k| (p[k] - c[k]).powi(2)).sum::<f64>()).sum::<f64>() / n).sqrt()
+}
+
 fn rms(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
     let ss: f64 = a.iter().zip(b).map(|(p, q)| (0..3).map(|k| (p[k] - q[k]).powi(2)).sum::<f64>()).sum();
     (ss / a.len() as f64).sqrt()
@@ -180,8 +198,9 @@ impl Registrar {
                 Some(_) => {}
             }
             let mut any_valid = false;
+            let outliers = extent_outliers(seq, &config.stable, config.coordinate_scale);
             for t in 0..seq.frames() {
-                if seq.is_missing(t) {
+                if seq.is_missing(t) || outliers.binary_search(&t).is_ok() {
                     continue;
                 }
                 any_valid = true;
@@ -327,8 +346,12 @@ impl Registrar {
         let mut data = vec![f32::NAN; n * frame_len];
         let mut poses = vec![None; n];
         let mut valid = vec![false; n];
+        let mut outliers = extent_outliers(seq, &self.config.stable, cs);
+        let mut residuals = Vec::with_capacity(n);
+        let radius = reference_radius(&self.reference.shape);
+        let centre = centroid(&self.reference.shape);
         for t in 0..n {
-            if seq.is_missing(t) {
+            if seq.is_missing(t) || outliers.binary_search(&t).is_ok() {
                 continue;
             }
             let frame = seq.frame(t);
@@ -339,15 +362,41 @@ impl Registrar {
                     out[k] = q[k] as f32;
                 }
             }
+            let aligned: Vec<[f64; 3]> =
+                self.config.stable.iter().map(|&i| pose.apply(scaled(frame, i, cs))).collect();
+            // In the reference frame, no landmark of a face lies many face sizes away.
+            let reach = data[t * frame_len..(t + 1) * frame_len].chunks_exact(3).fold(0.0f64, |m, q| {
+                let d = (0..3).map(|k| (f64::from(q[k]) - centre[k]).powi(2)).sum::<f64>().sqrt();
+                if d.is_finite() { m.max(d) } else { f64::INFINITY }
+            });
+            if !(reach <= OUTLIER_REACH_FACTOR * radius) {
+                data[t * frame_len..(t + 1) * frame_len].fill(f32::NAN);
+                outliers.push(t);
+                continue;
+            }
+            residuals.push((t, rms(&aligned, &self.reference.shape)));
             poses[t] = Some(pose);
             valid[t] = true;
         }
+        // Frames whose pose fits the stable landmarks far worse than the others'.
+        let typical = median(residuals.iter().map(|&(_, r)| r).collect());
+        let floor = OUTLIER_MIN_RESIDUAL * radius;
+        let limit = (OUTLIER_RESIDUAL_FACTOR * typical).max(floor);
+        for &(t, r) in &residuals {
+            if !(r <= limit) {
+                valid[t] = false;
+                poses[t] = None;
+                data[t * frame_len..(t + 1) * frame_len].fill(f32::NAN);
+                outliers.push(t);
+            }
+        }
+        outliers.sort_unstable();
         if !valid.contains(&true) {
             return Err(RegistrationError::NoValidFrame { sequence: name.into(), frames: n });
         }
         let report = fill_gaps(&mut data, frame_len, &valid, self.config.max_gap, self.config.max_edge_gap);
         let frames = LandmarkSeq::new(n, p, data).expect("registered data has the input's shape");
-        Ok(Registered { frames, poses, filled: report.filled, unfilled: report.unfilled })
+        Ok(Registered { frames, poses, filled: report.filled, unfilled: report.unfilled, outliers })
     }
 
     /// Maps one aligned frame (`3P` values in the reference's pixel-like frame) back to the
@@ -396,6 +445,69 @@ impl Registrar {
         }
         Ok(LandmarkSeq::new(n, seq.points(), data).expect("same shape as the registered frames"))
     }
+}
+
+/// A frame is implausible when its extent (the largest distance of a landmark from the
+/// centroid of the stable landmarks) differs from the sequence's median extent by more than
+/// this factor, either way. Speech, blinks and head turns change the extent by a few per cent;
+/// a landmark at 1e30 or a frame collapsed to a point changes it by orders of magnitude.
+pub const OUTLIER_EXTENT_FACTOR: f64 = 4.0;
+
+/// A frame is implausible when its head pose leaves the stable landmarks farther from the
+/// reference (RMS) than this many times the sequence's median residual, and farther than
+/// [`OUTLIER_MIN_RESIDUAL`] of the reference's size.
+pub const OUTLIER_RESIDUAL_FACTOR: f64 = 10.0;
+
+/// A registered frame is implausible when a landmark lies farther from the reference's centre
+/// than this many times the reference's RMS radius (the stable landmarks' spread: a FaceMesh
+/// chin is about 3 radii away).
+pub const OUTLIER_REACH_FACTOR: f64 = 12.0;
+
+/// See [`OUTLIER_RESIDUAL_FACTOR`]: the floor, as a fraction of the reference's RMS radius.
+pub const OUTLIER_MIN_RESIDUAL: f64 = 0.25;
+
+fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
+}
+
+/// The frames of `seq` (not missing) whose extent is implausible against the sequence's
+/// median extent ([`OUTLIER_EXTENT_FACTOR`]), in frame order.
+fn extent_outliers(seq: &LandmarkSeq, stable: &[usize], cs: [f64; 3]) -> Vec<usize> {
+    let mut extents = Vec::new();
+    for t in 0..seq.frames() {
+        if seq.is_missing(t) {
+            continue;
+        }
+        let frame = seq.frame(t);
+        let mut c = [0.0f64; 3];
+        for &i in stable {
+            let p = scaled(frame, i, cs);
+            for k in 0..3 {
+                c[k] += p[k] / stable.len() as f64;
+            }
+        }
+        let mut extent = 0.0f64;
+        for i in 0..seq.points() {
+            let p = scaled(frame, i, cs);
+            let d = ((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2)).sqrt();
+            extent = if d.is_finite() { extent.max(d) } else { f64::INFINITY };
+        }
+        extents.push((t, extent));
+    }
+    let med = median(extents.iter().map(|&(_, e)| e).filter(|e| e.is_finite()).collect());
+    if !(med.is_finite() && med > 0.0) {
+        return Vec::new();
+    }
+    extents
+        .into_iter()
+        .filter(|&(_, e)| !(e.is_finite() && e <= OUTLIER_EXTENT_FACTOR * med && e >= med / OUTLIER_EXTENT_FACTOR))
+        .map(|(t, _)| t)
+        .collect()
 }
 
 fn scaled(frame: &[f32], i: usize, cs: [f64; 3]) -> [f64; 3] {

@@ -38,6 +38,8 @@ pub struct BuildReport {
     pub unfilled_frames: usize,
     /// Utterances left out because of unfilled frames.
     pub skipped_utterances: Vec<String>,
+    /// Frames dropped as implausible at registration, per utterance.
+    pub outlier_frames: Vec<(String, Vec<usize>)>,
     /// Median distance (px) of the stable landmarks from their mean aligned position.
     pub stable_median_px: f64,
     /// The face PCA's subsampling step m and sample count.
@@ -67,6 +69,15 @@ pub(crate) fn resolve_set(set: &LandmarkSet, points: usize) -> Result<Vec<usize>
     Ok(spec.resolve(points)?)
 }
 
+/// Frame numbers for a note: the first ten, then how many more.
+fn list_frames(frames: &[usize]) -> String {
+    let shown: Vec<String> = frames.iter().take(10).map(|t| t.to_string()).collect();
+    match frames.len() {
+        n if n > 10 => format!("{} and {} more", shown.join(", "), n - 10),
+        _ => shown.join(", "),
+    }
+}
+
 fn gather(frame: &[f32], region: &[usize]) -> Vec<f64> {
     let mut v = Vec::with_capacity(3 * region.len());
     for &i in region {
@@ -86,6 +97,7 @@ pub fn build(
     progress: &dyn Progress,
 ) -> Result<(Model, BuildReport), Error> {
     config.validate("<config>")?;
+    config.validate_regions("<config>", corpus.points)?;
     let mut report =
         BuildReport { utterances: corpus.utterances.len(), frames: corpus.frames(), ..Default::default() };
     let mut clock = Instant::now();
@@ -118,6 +130,17 @@ pub fn build(
         .collect::<Result<_, _>>()?;
     report.filled_frames = registered.iter().map(|r| r.filled.len()).sum();
     report.unfilled_frames = registered.iter().map(|r| r.unfilled.len()).sum();
+    for (u, r) in corpus.utterances.iter().zip(&registered) {
+        if !r.outliers.is_empty() {
+            progress.note(&format!(
+                "{}: {} implausible frame(s) dropped as missing (a landmark far outside the face, or a head pose that does not fit): frames {}",
+                u.npy_path.display(),
+                r.outliers.len(),
+                list_frames(&r.outliers)
+            ));
+            report.outlier_frames.push((u.name.clone(), r.outliers.clone()));
+        }
+    }
     let usable: Vec<bool> = registered.iter().map(|r| r.unfilled.is_empty()).collect();
     for (u, ok) in corpus.utterances.iter().zip(&usable) {
         if !ok {

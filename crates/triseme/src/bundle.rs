@@ -81,6 +81,24 @@ pub enum BundleError {
         /// Bytes after the header.
         actual: u64,
     },
+    /// The reserved header field (bytes 12..16) is not 0.
+    #[error(
+        "{path}: reserved header bytes 12..16 hold 0x{found:08x}, expected 0 (a damaged file, or one from a newer triseme); rebuild the model with `triseme build`"
+    )]
+    Reserved {
+        /// The file.
+        path: String,
+        /// The field's value.
+        found: u32,
+    },
+    /// The path is not a regular file.
+    #[error("{path}: {what}, not a regular file; give the path of a model file")]
+    NotAFile {
+        /// The path.
+        path: String,
+        /// What it is.
+        what: &'static str,
+    },
     /// Payload larger than this build accepts.
     #[error("{path}: payload of {declared} bytes exceeds the {MAX_PAYLOAD}-byte limit")]
     TooLarge {
@@ -190,6 +208,10 @@ pub fn decode<T: DeserializeOwned>(bytes: &[u8], path: &str) -> Result<T, Bundle
     if version != FORMAT_VERSION {
         return Err(BundleError::Version { path, found: version });
     }
+    let reserved = u32::from_le_bytes(bytes[12..16].try_into().expect("4 bytes"));
+    if reserved != 0 {
+        return Err(BundleError::Reserved { path, found: reserved });
+    }
     let declared = u64::from_le_bytes(bytes[16..24].try_into().expect("8 bytes"));
     let payload = &bytes[HEADER_LEN..];
     if declared > MAX_PAYLOAD {
@@ -221,7 +243,18 @@ pub fn write<T: Serialize>(path: &Path, value: &T) -> Result<(), BundleError> {
 
 /// Reads a bundle from `path`.
 pub fn read<T: DeserializeOwned>(path: &Path) -> Result<T, BundleError> {
-    let bytes =
-        std::fs::read(path).map_err(|source| BundleError::Io { path: path.display().to_string(), source })?;
-    decode(&bytes, &path.display().to_string())
+    use std::io::Read;
+    let shown = path.display().to_string();
+    let io = |source| BundleError::Io { path: shown.clone(), source };
+    let file = std::fs::File::open(path).map_err(io)?;
+    let meta = file.metadata().map_err(io)?;
+    if let Some(what) = triseme_formats::limits::not_a_file(&meta) {
+        return Err(BundleError::NotAFile { path: shown, what });
+    }
+    // Never more than a header and the largest payload (a longer file is refused by the
+    // length check below, without reading it all).
+    let cap = HEADER_LEN as u64 + MAX_PAYLOAD + 1;
+    let mut bytes = Vec::with_capacity(meta.len().min(cap) as usize);
+    file.take(cap).read_to_end(&mut bytes).map_err(io)?;
+    decode(&bytes, &shown)
 }

@@ -27,6 +27,18 @@ pub enum ConfigError {
         /// The parser's message (with line and column).
         message: String,
     },
+    /// A value does not fit the corpus (or the model) it is used with.
+    #[error("{path}: {key} = {value}: {reason}")]
+    Mismatch {
+        /// The file (or `<config>`, `<model configuration>`).
+        path: String,
+        /// The key, e.g. `regions.inner_lips`.
+        key: &'static str,
+        /// The value, as written.
+        value: String,
+        /// What is wrong with it and what to write instead.
+        reason: String,
+    },
     /// A value is out of range.
     #[error("{path}: {key} = {value}: {reason}")]
     Invalid {
@@ -272,7 +284,135 @@ pub struct BuildConfig {
     pub expression: Vec<ExpressionMark>,
 }
 
+/// Lowest `corpus.fps` accepted.
+pub const MIN_FPS: f64 = 1.0;
+/// Highest `corpus.fps` accepted.
+pub const MAX_FPS: f64 = 1000.0;
+/// Largest `lle.neighbors` accepted.
+pub const MAX_NEIGHBORS: usize = 100;
+
+/// The indices of a landmark set checked against `points`, or why not (the reason names the
+/// index and says what to write instead).
+fn checked_set(set: &LandmarkSet, points: usize) -> Result<Vec<usize>, String> {
+    let indices: Vec<usize> = match set {
+        LandmarkSet::Named(n) => match triseme_registration::regions::by_name(n) {
+            Ok(r) => r.indices.to_vec(),
+            Err(_) => {
+                let names: Vec<&str> = triseme_registration::regions::ALL.iter().map(|r| r.name).collect();
+                return Err(format!("no region has this name (known: {})", names.join(", ")));
+            }
+        },
+        LandmarkSet::Indices(i) => i.clone(),
+    };
+    if indices.is_empty() {
+        return Err("the set is empty; give at least one landmark index".into());
+    }
+    let mut seen = std::collections::BTreeSet::new();
+    for &i in &indices {
+        if i >= points {
+            return Err(format!(
+                "landmark {i} does not exist: the corpus has {points} landmarks per frame (indices 0 to {})",
+                points.saturating_sub(1)
+            ));
+        }
+        if !seen.insert(i) {
+            return Err(format!("landmark {i} is listed twice; list each landmark once"));
+        }
+    }
+    Ok(indices)
+}
+
+fn show_set(set: &LandmarkSet) -> String {
+    match set {
+        LandmarkSet::Named(n) => format!("{n:?}"),
+        LandmarkSet::Indices(i) if i.len() > 12 => format!("[{} indices]", i.len()),
+        LandmarkSet::Indices(i) => format!("{i:?}"),
+    }
+}
+
 impl BuildConfig {
+    /// Checks every landmark index and region against `points` landmarks per frame: each index
+    /// exists, no set is empty or lists an index twice, `stable` has at least 3 landmarks and
+    /// `inner_lips` two different ones. `origin` names the configuration in errors.
+    pub fn validate_regions(&self, origin: &str, points: usize) -> Result<(), ConfigError> {
+        let mismatch = |key: &'static str, value: String, reason: String| {
+            Err(ConfigError::Mismatch { path: origin.to_owned(), key, value, reason })
+        };
+        let r = &self.regions;
+        for (key, set) in [
+            ("regions.stable", &r.stable),
+            ("regions.face", &r.face),
+            ("regions.lips", &r.lips),
+            ("regions.eval_lips", &r.eval_lips),
+        ] {
+            match checked_set(set, points) {
+                Err(reason) => return mismatch(key, show_set(set), reason),
+                Ok(i) if key == "regions.stable" && i.len() < 3 => {
+                    return mismatch(
+                        key,
+                        show_set(set),
+                        format!("{} landmarks cannot fix a head pose; give at least 3 that do not move with speech", i.len()),
+                    );
+                }
+                Ok(_) => {}
+            }
+        }
+        let [upper, lower] = r.inner_lips;
+        let value = format!("{:?}", r.inner_lips);
+        if let Some(&i) = r.inner_lips.iter().find(|&&i| i >= points) {
+            return mismatch(
+                "regions.inner_lips",
+                value,
+                format!(
+                    "landmark {i} does not exist: the corpus has {points} landmarks per frame (indices 0 to {})",
+                    points.saturating_sub(1)
+                ),
+            );
+        }
+        if upper == lower {
+            return mismatch(
+                "regions.inner_lips",
+                value,
+                "the upper and lower inner-lip landmarks are the same point, so the mouth opening is always 0; give two different landmarks (FaceMesh: [13, 14])".into(),
+            );
+        }
+        Ok(())
+    }
+
+    /// Checks the configuration against the corpus it builds from (after [`Self::validate`]):
+    /// every region ([`Self::validate_regions`]), and counts that depend on the corpus's size.
+    /// Returns the settings that will be ignored (a `corpus.topology` file that does not exist),
+    /// each naming the file, for the caller to report (or refuse, under `--strict`).
+    pub fn validate_for_corpus(
+        &self,
+        origin: &str,
+        corpus: &crate::corpus::Corpus,
+    ) -> Result<Vec<String>, ConfigError> {
+        self.validate(origin)?;
+        self.validate_regions(origin, corpus.points)?;
+        let frames = corpus.frames();
+        if self.lle.neighbors >= frames {
+            return Err(ConfigError::Mismatch {
+                path: origin.to_owned(),
+                key: "lle.neighbors",
+                value: self.lle.neighbors.to_string(),
+                reason: format!(
+                    "the corpus has only {frames} frames, and each needs more than that many others as neighbours; use fewer neighbours (the paper: 6) or a larger corpus"
+                ),
+            });
+        }
+        let mut ignored = Vec::new();
+        let topology = corpus.root.join(&self.corpus.topology);
+        if !topology.is_file() {
+            ignored.push(format!(
+                "{}: corpus.topology = {:?} names no file; the model gets no mesh, so .glb, OBJ faces and previews are unavailable",
+                topology.display(),
+                self.corpus.topology
+            ));
+        }
+        Ok(ignored)
+    }
+
     /// Parses TOML text; `origin` names it in errors.
     pub fn parse(text: &str, origin: &str) -> Result<BuildConfig, ConfigError> {
         let config: BuildConfig = toml::from_str(text)
@@ -323,8 +463,18 @@ impl BuildConfig {
         {
             return invalid("lle.threshold", k.to_string(), "must be \"auto\" or a distance ≥ 0");
         }
+        if !(MIN_FPS..=MAX_FPS).contains(&c.fps) {
+            return invalid("corpus.fps", c.fps.to_string(), "must be between 1 and 1000 frames per second");
+        }
         if self.lle.neighbors < 2 {
             return invalid("lle.neighbors", self.lle.neighbors.to_string(), "must be at least 2");
+        }
+        if self.lle.neighbors > MAX_NEIGHBORS {
+            return invalid(
+                "lle.neighbors",
+                self.lle.neighbors.to_string(),
+                "must be at most 100 (the paper uses 6; local weights over more neighbours than that are no longer local)",
+            );
         }
         if self.lle.dim == 0 || self.lle.dim > self.pca.lip_components {
             return invalid("lle.dim", self.lle.dim.to_string(), "must be 1..=pca.lip_components");

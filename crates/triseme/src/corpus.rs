@@ -94,6 +94,40 @@ pub enum CorpusError {
         /// Motion duration.
         duration: f64,
     },
+    /// Every frame has a missing or non-finite coordinate, some of them ±Inf.
+    #[error(
+        "{path}: every one of its {frames} frames has a missing or non-finite coordinate ({inf} with ±Inf, {nan} with NaN only); remove the utterance or track the face again"
+    )]
+    AllNonFinite {
+        /// The landmark file.
+        path: String,
+        /// Frame count.
+        frames: usize,
+        /// Frames with an infinite coordinate.
+        inf: usize,
+        /// Frames with NaN but no infinite coordinate.
+        nan: usize,
+    },
+    /// Two entries of the corpus directory give the same utterance name.
+    #[error(
+        "{first} and {second} are both utterance {name:?}; keep one of them (an utterance is either <utt>.npy or an <utt>/ folder of OBJ frames)"
+    )]
+    Duplicate {
+        /// The name.
+        name: String,
+        /// The first entry.
+        first: String,
+        /// The second entry.
+        second: String,
+    },
+    /// `--strict`: something was skipped.
+    #[error("{path}: {reason} (refused under --strict; without it the entry is skipped with a note)")]
+    Strict {
+        /// The entry.
+        path: String,
+        /// Why it would be skipped.
+        reason: String,
+    },
     /// The `--only` / holdout selection names an utterance the corpus lacks.
     #[error("{path}: no utterance named {name:?}")]
     UnknownUtterance {
@@ -121,6 +155,21 @@ pub struct Utterance {
     pub words: Option<Vec<WordSegment>>,
 }
 
+/// An entry of a corpus directory that is not loaded, and why.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Skipped {
+    /// The entry.
+    pub path: PathBuf,
+    /// Why it is not an utterance, or what is ignored.
+    pub reason: String,
+}
+
+impl std::fmt::Display for Skipped {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.path.display(), self.reason)
+    }
+}
+
 /// A loaded corpus.
 #[derive(Debug, Clone)]
 pub struct Corpus {
@@ -130,6 +179,9 @@ pub struct Corpus {
     pub points: usize,
     /// Utterances in name order.
     pub utterances: Vec<Utterance>,
+    /// Entries of the directory that were not loaded, each with its reason (reported by the
+    /// CLI, and refused by `triseme build --strict`).
+    pub skipped: Vec<Skipped>,
 }
 
 impl Corpus {
@@ -151,6 +203,7 @@ impl Corpus {
                     words: None,
                 })
                 .collect(),
+            skipped: Vec::new(),
         }
     }
 
@@ -172,37 +225,125 @@ impl Corpus {
         let (selected, rest): (Vec<Utterance>, Vec<Utterance>) =
             self.utterances.into_iter().partition(|u| names.contains(&u.name));
         Ok((
-            Corpus { root: self.root.clone(), points: self.points, utterances: rest },
-            Corpus { root: self.root, points: self.points, utterances: selected },
+            Corpus { root: self.root.clone(), points: self.points, utterances: rest, skipped: self.skipped.clone() },
+            Corpus { root: self.root, points: self.points, utterances: selected, skipped: self.skipped },
         ))
     }
 }
 
-/// The landmark files of a corpus directory, in name order.
+/// The landmark files of a corpus directory, in name order (see [`scan_utterances`], which
+/// also says what was skipped).
 pub fn list_utterances(dir: &Path) -> Result<Vec<PathBuf>, CorpusError> {
+    Ok(scan_utterances(dir)?.0)
+}
+
+fn is_npy_name(p: &Path) -> bool {
+    p.extension().is_some_and(|x| x.eq_ignore_ascii_case("npy"))
+}
+
+fn is_alignment_name(p: &Path) -> bool {
+    p.extension().is_some_and(|x| ALIGNMENT_EXTENSIONS.iter().any(|e| x.eq_ignore_ascii_case(e)))
+}
+
+/// Why `meta` (of a path that followed its links) is not a regular file.
+fn kind_of(meta: &std::fs::Metadata) -> &'static str {
+    triseme_formats::limits::not_a_file(meta).unwrap_or("a regular file")
+}
+
+/// The landmark files (`<utt>.npy`, any case of the extension) and OBJ-sequence folders of a
+/// corpus directory in name order, and every entry that looks like an utterance but is not
+/// loaded, with the reason: a broken or looping symbolic link, an `.npy` that is a device or a
+/// folder without OBJ frames, a folder without `.obj` files, an alignment with no landmarks
+/// beside it. Two entries with the same utterance name (`u1.npy` and `u1/`) are an error.
+pub fn scan_utterances(dir: &Path) -> Result<(Vec<PathBuf>, Vec<Skipped>), CorpusError> {
     let sub = dir.join("utterances");
     let base = if sub.is_dir() { sub } else { dir.to_path_buf() };
     let entries = std::fs::read_dir(&base)
         .map_err(|source| CorpusError::Io { path: base.display().to_string(), source })?;
     let mut out = Vec::new();
+    let mut skipped = Vec::new();
+    let mut alignments = Vec::new();
+    let mut paths: Vec<PathBuf> = Vec::new();
     for e in entries {
         let e = e.map_err(|source| CorpusError::Io { path: base.display().to_string(), source })?;
-        let p = e.path();
-        let obj_sequence = p.is_dir()
-            && std::fs::read_dir(&p).is_ok_and(|mut d| {
-                d.any(|f| {
-                    f.is_ok_and(|f| f.path().extension().is_some_and(|x| x.eq_ignore_ascii_case("obj")))
-                })
+        paths.push(e.path());
+    }
+    paths.sort();
+    for p in paths {
+        let hidden = p.file_name().is_some_and(|n| n.to_string_lossy().starts_with('.'));
+        if hidden {
+            continue;
+        }
+        let skip = |reason: String| Skipped { path: p.clone(), reason };
+        let link = std::fs::symlink_metadata(&p).is_ok_and(|m| m.file_type().is_symlink());
+        let meta = match std::fs::metadata(&p) {
+            Ok(m) => m,
+            Err(e) if link => {
+                let why = if e.raw_os_error() == Some(40) {
+                    "a symbolic link that loops (ELOOP)".to_owned()
+                } else {
+                    format!("a broken symbolic link ({e})")
+                };
+                skipped.push(skip(format!("{why}; skipped")));
+                continue;
+            }
+            Err(e) => {
+                skipped.push(skip(format!("cannot be read ({e}); skipped")));
+                continue;
+            }
+        };
+        if meta.is_dir() {
+            let has_obj = std::fs::read_dir(&p).is_ok_and(|mut d| {
+                d.any(|f| f.is_ok_and(|f| f.path().extension().is_some_and(|x| x.eq_ignore_ascii_case("obj"))))
             });
-        if (p.extension().is_some_and(|x| x == "npy") && p.is_file()) || obj_sequence {
-            out.push(p);
+            if has_obj {
+                out.push(p);
+            } else {
+                skipped.push(skip("a folder without .obj frames, so not an utterance; skipped".into()));
+            }
+        } else if is_npy_name(&p) {
+            if meta.is_file() {
+                out.push(p);
+            } else {
+                skipped.push(skip(format!("{}, not a regular file; skipped", kind_of(&meta))));
+            }
+        } else if is_alignment_name(&p) && meta.is_file() {
+            alignments.push(p);
         }
     }
-    out.sort();
+    // One name, one utterance.
+    let mut names: std::collections::BTreeMap<String, &PathBuf> = std::collections::BTreeMap::new();
+    for p in &out {
+        let name = utterance_name(p);
+        if let Some(first) = names.insert(name.clone(), p) {
+            return Err(CorpusError::Duplicate {
+                name,
+                first: first.display().to_string(),
+                second: p.display().to_string(),
+            });
+        }
+    }
+    for a in alignments {
+        let stem = a.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        if !names.contains_key(&stem) {
+            skipped.push(Skipped {
+                path: a,
+                reason: format!("an alignment with no landmarks beside it (no {stem}.npy or {stem}/ folder); skipped"),
+            });
+        }
+    }
+    skipped.sort_by(|a, b| a.path.cmp(&b.path));
     if out.is_empty() {
         return Err(CorpusError::Empty { path: dir.display().to_string() });
     }
-    Ok(out)
+    Ok((out, skipped))
+}
+
+/// The utterance name of a landmark file (its stem) or OBJ folder (its name).
+fn utterance_name(p: &Path) -> String {
+    if p.is_dir() { p.file_name() } else { p.file_stem() }
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default()
 }
 
 /// Finds the alignment file beside a landmark file (or OBJ-sequence folder).
@@ -216,6 +357,18 @@ pub fn alignment_beside(npy: &Path) -> Result<PathBuf, CorpusError> {
             npy.with_extension(ext)
         };
         if p.is_file() {
+            return Ok(p);
+        }
+    }
+    // Any case of the extension (`U.TEXTGRID`, `u.LAB`), when no exact name exists.
+    let stem = std::ffi::OsString::from(utterance_name(npy));
+    if let Some(Ok(entries)) = npy.parent().map(std::fs::read_dir) {
+        let mut found: Vec<PathBuf> = entries
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.file_stem() == Some(stem.as_os_str()) && is_alignment_name(p) && p.is_file())
+            .collect();
+        found.sort();
+        if let Some(p) = found.into_iter().next() {
             return Ok(p);
         }
     }
@@ -247,7 +400,7 @@ pub fn read_alignment(path: &Path, tier: &str) -> Result<(Alignment, Option<Vec<
 /// Loads every utterance of `dir` (in parallel), validating what the build relies on.
 /// `progress` is called once per loaded utterance.
 pub fn load(dir: &Path, config: &CorpusConfig, progress: &(dyn Fn() + Sync)) -> Result<Corpus, CorpusError> {
-    let files = list_utterances(dir)?;
+    let (files, mut skipped) = scan_utterances(dir)?;
     let loaded: Vec<Result<Utterance, CorpusError>> = files
         .par_iter()
         .map(|npy| {
@@ -260,6 +413,28 @@ pub fn load(dir: &Path, config: &CorpusConfig, progress: &(dyn Fn() + Sync)) -> 
     for u in loaded {
         utterances.push(u?);
     }
+    // An utterance with more than one alignment: one is used, the others are named.
+    for u in &utterances {
+        for ext in ALIGNMENT_EXTENSIONS {
+            let other = if u.npy_path.is_dir() {
+                let mut name = u.npy_path.as_os_str().to_owned();
+                name.push(format!(".{ext}"));
+                PathBuf::from(name)
+            } else {
+                u.npy_path.with_extension(ext)
+            };
+            if other != u.alignment_path
+                && other.is_file()
+                && !same_file(&other, &u.alignment_path)
+            {
+                skipped.push(Skipped {
+                    path: other,
+                    reason: format!("ignored: {} is the alignment used for {}", u.alignment_path.display(), u.name),
+                });
+            }
+        }
+    }
+    skipped.sort_by(|a, b| a.path.cmp(&b.path));
     let first = &utterances[0];
     let points = first.landmarks.points();
     for u in &utterances {
@@ -272,7 +447,16 @@ pub fn load(dir: &Path, config: &CorpusConfig, progress: &(dyn Fn() + Sync)) -> 
             });
         }
     }
-    Ok(Corpus { root: dir.to_path_buf(), points, utterances })
+    Ok(Corpus { root: dir.to_path_buf(), points, utterances, skipped })
+}
+
+/// Whether two paths are the same file (on a case-insensitive file system `u.TextGrid` and
+/// `u.textgrid` are).
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    }
 }
 
 /// Reads an OBJ sequence: every `*.obj` in `dir`, in file-name order, one frame each.
@@ -309,6 +493,15 @@ fn load_one(npy: &Path, config: &CorpusConfig) -> Result<Utterance, CorpusError>
         return Err(CorpusError::NoFrames { path: npy.display().to_string() });
     }
     if (0..frames).all(|t| landmarks.is_missing(t)) {
+        let inf = (0..frames).filter(|&t| landmarks.frame(t).iter().any(|v| v.is_infinite())).count();
+        if inf > 0 {
+            return Err(CorpusError::AllNonFinite {
+                path: npy.display().to_string(),
+                frames,
+                inf,
+                nan: frames - inf,
+            });
+        }
         return Err(CorpusError::AllMissing { path: npy.display().to_string(), frames });
     }
     let alignment_path = alignment_beside(npy)?;
@@ -325,8 +518,6 @@ fn load_one(npy: &Path, config: &CorpusConfig) -> Result<Utterance, CorpusError>
             duration,
         });
     }
-    let name = if npy.is_dir() { npy.file_name() } else { npy.file_stem() }
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let name = utterance_name(npy);
     Ok(Utterance { name, npy_path: npy.to_path_buf(), alignment_path, landmarks, phones, words })
 }

@@ -160,6 +160,11 @@ impl Model {
         if n == 0 {
             return Err("the model has 0 landmarks".into());
         }
+        // The stored configuration's regions are used by `eval` (lip error, mouth opening):
+        // an index beyond the landmarks would panic there.
+        if let Ok(config) = self.config() {
+            config.validate_regions("the model's configuration", n).map_err(|e| e.to_string())?;
+        }
         let reference = self.registrar.reference();
         if reference.points != n {
             return Err(format!(

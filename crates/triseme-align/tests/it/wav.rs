@@ -179,7 +179,7 @@ fn unsupported_encodings() {
     assert!(matches!(e, AlignError::Unsupported { .. }), "{e:?}");
     assert_eq!(
         e.to_string(),
-        "bad.wav: unsupported WAV format: format tag 0x0007 (mu-law), 8 bits per sample; decoded are 8/16/24/32-bit integer PCM and 32-bit IEEE float"
+        "bad.wav: unsupported WAV format: format tag 0x0007 (mu-law), 8 bits per sample (a valid WAV encoding, not one this build decodes: convert it, e.g. `sox in.wav -b 16 -e signed-integer out.wav`); decoded are 8/16/24/32-bit integer PCM and 32-bit IEEE float"
     );
     let e = err(&header(0x0003, 64, &[0; 64]));
     assert!(matches!(e, AlignError::Unsupported { .. }), "{e:?}");
@@ -216,7 +216,10 @@ fn read_wav_names_the_path() {
 #[test]
 fn clips_are_checked_like_files() {
     let e = prepare_clip(&AudioClip { sample_rate: 0, samples: vec![0.1; 10] }, CLIP_ORIGIN).unwrap_err();
-    assert_eq!(e.to_string(), "<audio clip>: sample rate 0 Hz is not usable");
+    assert_eq!(
+        e.to_string(),
+        "<audio clip>: sample rate 0 Hz is not usable (expected 4000 to 768000 Hz; speech needs at least 4 kHz)"
+    );
     let e = prepare_clip(&AudioClip { sample_rate: 16_000, samples: vec![] }, CLIP_ORIGIN).unwrap_err();
     assert!(matches!(e, AlignError::Empty { .. }));
     let mut samples = vec![0.1f32; 10];
@@ -285,5 +288,83 @@ mod no_panic {
         bytes[n - 8..n - 4].copy_from_slice(&0xFFFF_FFF0u32.to_le_bytes());
         let e = triseme_align::decode_wav(&bytes, "big.wav").unwrap_err();
         assert!(matches!(e, triseme_align::AlignError::Truncated { .. }), "{e:?}");
+    }
+}
+
+/// A WAV with `extra` chunks (id, body) between `fmt ` and `data`, each padded to an even length
+/// as RIFF requires.
+fn with_chunks(base: &[u8], extra: &[(&[u8; 4], &[u8])]) -> Vec<u8> {
+    // `base` is a canonical 44-byte-header file: RIFF(12) fmt(24) data(8 + n).
+    let mut v = base[..36].to_vec();
+    for (id, body) in extra {
+        v.extend_from_slice(*id);
+        v.extend_from_slice(&(body.len() as u32).to_le_bytes());
+        v.extend_from_slice(body);
+        if body.len() % 2 == 1 {
+            v.push(0);
+        }
+    }
+    v.extend_from_slice(&base[36..]);
+    let riff = (v.len() - 8) as u32;
+    v[4..8].copy_from_slice(&riff.to_le_bytes());
+    v
+}
+
+#[test]
+fn odd_sized_padded_chunks_before_data_are_read() {
+    let one = tone(1000.0, 0.5, 16_000, 0.25);
+    let base = wav_bytes(&[one], 16_000, 16, false);
+    let plain = decode_wav_native(&base, "plain.wav").unwrap();
+    for extra in [
+        vec![(b"LIST", &b"abc"[..])],
+        vec![(b"junk", &b"x"[..]), (b"LIST", &b"abcd"[..]), (b"bext", &b"12345"[..])],
+    ] {
+        let bytes = with_chunks(&base, &extra);
+        let clip = decode_wav_native(&bytes, "padded.wav").unwrap();
+        assert_eq!(clip.sample_rate, plain.sample_rate);
+        assert_eq!(clip.samples, plain.samples, "chunks {extra:?}");
+    }
+    // Truncation is still truncation with a padded chunk before the data.
+    let bytes = with_chunks(&base, &[(b"LIST", &b"abc"[..])]);
+    let e = decode_wav_native(&bytes[..bytes.len() - 100], "cut.wav").unwrap_err();
+    assert!(matches!(e, AlignError::Truncated { .. }), "{e:?}");
+}
+
+#[test]
+fn valid_but_undecoded_encodings_are_called_unsupported_not_malformed() {
+    // 64-bit float (with the 18-byte fmt of real files: cbSize = 0), IMA and Microsoft ADPCM.
+    for (tag, bits, name) in [(0x0003u16, 64u16, "IEEE float"), (0x0011, 4, "IMA ADPCM"), (0x0002, 4, "Microsoft ADPCM")] {
+        let mut v = header(tag, bits.max(8), &[0; 64]);
+        v[34..36].copy_from_slice(&bits.to_le_bytes());
+        let e = err(&v);
+        assert!(matches!(e, AlignError::Unsupported { .. }), "{name}: {e:?}");
+        let text = e.to_string();
+        assert!(text.contains(&format!("({name}), {bits} bits per sample (a valid WAV encoding, not one this build decodes")), "{text}");
+    }
+}
+
+#[test]
+fn implausible_sample_rates_are_refused() {
+    for rate in [1u32, 3_999, 1_000_000] {
+        let mut v = header(0x0001, 16, &[0x10; 64]);
+        v[24..28].copy_from_slice(&rate.to_le_bytes());
+        v[28..32].copy_from_slice(&(2 * rate).to_le_bytes());
+        let e = err(&v);
+        assert_eq!(
+            e.to_string(),
+            format!("bad.wav: sample rate {rate} Hz is not usable (expected 4000 to 768000 Hz; speech needs at least 4 kHz)")
+        );
+    }
+}
+
+#[test]
+fn devices_and_directories_are_not_read() {
+    let dir = tempfile::tempdir().unwrap();
+    let e = triseme_align::read_wav(dir.path()).unwrap_err();
+    assert_eq!(e.to_string(), format!("{}: a directory, not a regular file; give the path of a WAV file", dir.path().display()));
+    #[cfg(unix)]
+    {
+        let e = triseme_align::read_wav(std::path::Path::new("/dev/zero")).unwrap_err();
+        assert_eq!(e.to_string(), "/dev/zero: a character device, not a regular file; give the path of a WAV file");
     }
 }

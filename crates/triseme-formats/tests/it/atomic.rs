@@ -2,7 +2,7 @@
 
 use std::io;
 
-use triseme_formats::atomic::{try_write_with, write_with};
+use triseme_formats::atomic::{self, try_write_with, write_with};
 
 fn entries(dir: &std::path::Path) -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(dir)
@@ -93,3 +93,25 @@ fn a_path_without_a_file_name_is_refused() {
     assert_eq!(e.kind(), io::ErrorKind::InvalidInput);
     assert_eq!(entries(dir.path()), Vec::<String>::new());
 }
+
+#[test]
+fn a_failed_folder_replacement_leaves_the_old_folder_and_no_temporary() {
+    let dir = tempfile::tempdir().unwrap();
+    let target = dir.path().join("seq");
+    std::fs::create_dir(&target).unwrap();
+    std::fs::write(target.join("a.obj"), "old").unwrap();
+    let r: Result<(), io::Error> = atomic::replace_dir_with(&target, |tmp| {
+        std::fs::write(tmp.join("b.obj"), "new, half written")?;
+        assert!(atomic::in_flight().contains(&tmp.to_path_buf()));
+        Err(io::Error::other("disk full"))
+    });
+    assert_eq!(r.unwrap_err().to_string(), "disk full");
+    assert_eq!(entries(dir.path()), ["seq"]);
+    assert_eq!(entries(&target), ["a.obj"]);
+    assert!(!atomic::in_flight().iter().any(|p| p.starts_with(dir.path())));
+    // Success swaps the whole folder.
+    atomic::replace_dir_with(&target, |tmp| std::fs::write(tmp.join("b.obj"), "new")).unwrap();
+    assert_eq!(entries(dir.path()), ["seq"]);
+    assert_eq!(entries(&target), ["b.obj"]);
+}
+

@@ -342,3 +342,63 @@ fn formats_by_extension() {
     assert_eq!(ExportFormat::from_path(Path::new("x.obj")), None);
     assert_eq!(ExportFormat::from_path(Path::new("x")), None);
 }
+
+#[test]
+fn an_obj_sequence_replaces_the_whole_folder_or_nothing() {
+    let anim = animation();
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("seq");
+    // A longer, older sequence: none of its extra frames survives a shorter one.
+    std::fs::create_dir(&out).unwrap();
+    for t in 0..(T + 5) {
+        std::fs::write(out.join(format!("utt_{t:04}.obj")), "# old\n").unwrap();
+    }
+    write_obj_sequence(&out, &anim, &TRIANGLES, "utt").unwrap();
+    let mut names: Vec<String> =
+        std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    names.sort();
+    assert_eq!(names, (0..T).map(|t| format!("utt_{t:04}.obj")).collect::<Vec<_>>());
+    // Nothing but the folder is left beside it (no temporary or old folder).
+    let beside: Vec<String> =
+        std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    assert_eq!(beside, ["seq"]);
+    // A folder that holds anything but OBJ files is not an OBJ sequence: refused, untouched.
+    let mine = dir.path().join("mine");
+    std::fs::create_dir(&mine).unwrap();
+    std::fs::write(mine.join("notes.txt"), "keep me").unwrap();
+    let e = write_obj_sequence(&mine, &anim, &TRIANGLES, "utt").unwrap_err().to_string();
+    assert_eq!(
+        e,
+        format!(
+            "{}: cannot write an OBJ sequence over this folder: it holds \"notes.txt\", which is not an OBJ frame; give a new or empty folder",
+            mine.display()
+        )
+    );
+    assert_eq!(std::fs::read_to_string(mine.join("notes.txt")).unwrap(), "keep me");
+    // A failure while writing (here: the temporary folder cannot be made) leaves the old one.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let ro = dir.path().join("ro");
+        std::fs::create_dir(&ro).unwrap();
+        let seq = ro.join("seq");
+        write_obj_sequence(&seq, &anim, &TRIANGLES, "utt").unwrap();
+        std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o555)).unwrap();
+        let shorter = triseme_core::Animation {
+            fps: anim.fps,
+            frames: triseme_core::LandmarkSeq::new(2, P, anim.frames.as_slice()[..2 * 3 * P].to_vec()).unwrap(),
+            coefficients: None,
+        };
+        let failed = write_obj_sequence(&seq, &shorter, &TRIANGLES, "utt");
+        std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o755)).unwrap();
+        // As root the permission does not stop the write; then it must have fully succeeded.
+        let count = std::fs::read_dir(&seq).unwrap().count();
+        if failed.is_err() {
+            assert_eq!(count, T, "the old sequence is intact");
+        } else {
+            assert_eq!(count, 2);
+        }
+        assert_eq!(std::fs::read_dir(&ro).unwrap().count(), 1, "no temporary folder left");
+    }
+    assert!(!triseme_formats::atomic::in_flight().iter().any(|p| p.starts_with(dir.path())));
+}

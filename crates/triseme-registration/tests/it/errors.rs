@@ -58,17 +58,56 @@ fn too_few_bad_or_repeated_stable_points() {
 }
 
 #[test]
-fn degenerate_stable_points_name_sequence_and_frame() {
-    // Frame 1 collapses every point onto one spot.
+fn a_collapsed_frame_is_an_outlier_dropped_as_missing_not_an_error() {
+    // Frame 1 collapses every point onto one spot: before outlier detection this was a
+    // `Degenerate` error for the whole sequence; now the frame is dropped, reported and filled.
     let mut seq = face_seq(3);
     seq.frame_mut(1).iter_mut().for_each(|v| *v = 0.5);
-    let err = Registrar::fit_named(RegistrationConfig::default(), [("bgbh4n", &seq)]).unwrap_err();
-    assert!(
-        matches!(err, RegistrationError::Degenerate { ref sequence, frame: 1, .. } if sequence == "bgbh4n"),
-        "{err}"
+    let registrar = Registrar::fit_named(RegistrationConfig::default(), [("bgbh4n", &seq)]).unwrap();
+    assert_eq!(registrar.reference().frames, 2, "the collapsed frame is not in the reference");
+    let r = registrar.register_named("x", &seq).unwrap();
+    assert_eq!(r.outliers, [1]);
+    assert_eq!(r.filled, [1]);
+    assert!(r.poses[1].is_none());
+}
+
+#[test]
+fn implausible_frames_are_dropped_and_reported() {
+    let registrar = fitted();
+    let clean = registrar.register_named("clean", &face_seq(20)).unwrap();
+    assert!(clean.outliers.is_empty(), "{:?}", clean.outliers);
+    // One lip landmark at 1e30 (finite), one stable landmark at -1e30, one frame scaled 100x.
+    let mut seq = face_seq(20);
+    seq.frame_mut(4)[3 * 13 + 1] = 1e30;
+    seq.frame_mut(9)[3 * 151] = -1e30;
+    seq.frame_mut(15).iter_mut().for_each(|v| *v *= 100.0);
+    let r = registrar.register_named("u", &seq).unwrap();
+    assert_eq!(r.outliers, [4, 9, 15]);
+    assert_eq!(r.filled, [4, 9, 15]);
+    // Nothing of the outliers reaches the output: every coordinate stays near the face.
+    let max = r.frames.as_slice().iter().fold(0.0f32, |m, v| m.max(v.abs()));
+    assert!(max < 1e4, "largest registered coordinate {max}");
+    // A frame whose stable landmarks do not fit the reference (shuffled among themselves:
+    // same extent, wrong shape) is a residual outlier.
+    let mut seq = face_seq(20);
+    let stable = RegistrationConfig::default().stable;
+    let frame = seq.frame(7).to_vec();
+    for (k, &i) in stable.iter().enumerate() {
+        let j = stable[(k + 5) % stable.len()];
+        seq.frame_mut(7)[3 * i..3 * i + 3].copy_from_slice(&frame[3 * j..3 * j + 3]);
+    }
+    let r = registrar.register_named("v", &seq).unwrap();
+    assert_eq!(r.outliers, [7]);
+    // Every frame implausible: the sequence is refused, by name.
+    let mut seq = face_seq(3);
+    for t in 0..3 {
+        seq.frame_mut(t)[0] = 1e30;
+    }
+    let r = registrar.register_named("w", &seq).unwrap_err();
+    assert_eq!(
+        r.to_string(),
+        "w: none of its 3 frames is valid (every frame has a NaN or infinite coordinate, or implausible coordinates far outside the face)"
     );
-    let err = fitted().register_named("x", &seq).unwrap_err();
-    assert!(err.to_string().starts_with("x: frame 1: the stable landmarks are degenerate"), "{err}");
 }
 
 #[test]
