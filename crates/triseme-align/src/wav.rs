@@ -360,7 +360,11 @@ fn describe_format(fmt: Option<FmtInfo>) -> String {
             };
             format!(
                 "format tag 0x{tag:04x} ({name}), {bits} bits per sample{}; decoded are 8/16/24/32-bit integer PCM and 32-bit IEEE float",
-                if decodable(FmtInfo { tag, bits }) { "" } else { " (a valid WAV encoding, not one this build decodes: convert it, e.g. `sox in.wav -b 16 -e signed-integer out.wav`)" }
+                if decodable(FmtInfo { tag, bits }) {
+                    ""
+                } else {
+                    " (a valid WAV encoding, not one this build decodes: convert it, e.g. `sox in.wav -b 16 -e signed-integer out.wav`)"
+                }
             )
         }
     }

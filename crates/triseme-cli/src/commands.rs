@@ -32,6 +32,17 @@ pub(crate) fn synth(args: SynthArgs, bars: &Bars) -> Result<()> {
     } else {
         unreachable!("clap requires --alignment, --text or --audio");
     };
+    let origin = match (&args.alignment, &args.audio) {
+        (Some(p), _) | (None, Some(p)) => p.display().to_string(),
+        _ => "--text".to_owned(),
+    };
+    crate::guard::check_frames(
+        &origin,
+        phones.end(),
+        args.fps.unwrap_or(config.corpus.fps),
+        model.points,
+        args.max_frames,
+    )?;
     if let Some(path) = &args.timing {
         triseme_formats::write_alignment_textgrid(
             path,
@@ -99,8 +110,14 @@ pub(crate) fn eval(args: EvalArgs, bars: &Bars) -> Result<()> {
         "loading the corpus",
         &args.corpus,
     )?;
+    for item in &corpus.skipped {
+        bars.note(&item.to_string());
+    }
     if let Some(list) = &args.only {
         corpus = corpus.split(&read_list(list)?)?.1;
+        if corpus.utterances.is_empty() {
+            anyhow::bail!("{}: lists no utterance, so there is nothing to evaluate", list.display());
+        }
     }
     let overlap: Vec<&str> = corpus
         .utterances

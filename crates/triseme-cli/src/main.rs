@@ -2,6 +2,7 @@
 //! synthesise mouth motion with it.
 
 mod commands;
+mod guard;
 mod progress;
 
 use std::path::{Path, PathBuf};
@@ -43,6 +44,10 @@ enum Command {
         /// Leave these utterances out (a file with one name per line), e.g. a held-out set.
         #[arg(long)]
         exclude: Option<PathBuf>,
+        /// Refuse to build when anything would be skipped or ignored (an entry of the corpus that
+        /// is not an utterance, a missing topology file, an utterance left out of the model).
+        #[arg(long)]
+        strict: bool,
     },
     /// Print a model's viseme table in the layout of the paper's Table 1.
     Table1 {
@@ -203,6 +208,9 @@ struct SynthArgs {
     /// Apply an expression: NAME:INTENSITY@START-END (seconds); repeatable.
     #[arg(long = "expression", value_parser = triseme::synth::parse_expression_use)]
     expressions: Vec<triseme_animation::ExpressionUse>,
+    /// Refuse timings longer than this many output frames (memory is sized before synthesis).
+    #[arg(long, default_value_t = guard::DEFAULT_MAX_FRAMES)]
+    max_frames: usize,
 }
 
 #[derive(clap::Args)]
@@ -247,8 +255,13 @@ fn load_config(corpus: &Path, explicit: Option<&Path>) -> Result<BuildConfig> {
 
 fn run(cli: Cli) -> Result<()> {
     let bars = Bars::new(cli.quiet);
+    guard::check(&cli.command)?;
     match cli.command {
-        Command::Build { corpus, output, config, print_config, exclude } => {
+        Command::Build { corpus, output, config, print_config, exclude, strict } => {
+            let config_origin = config.as_ref().map_or_else(
+                || corpus.join("triseme.toml").display().to_string(),
+                |c| c.display().to_string(),
+            );
             let config = load_config(&corpus, config.as_deref())?;
             if print_config {
                 print!("{}", config.to_toml());
@@ -263,10 +276,33 @@ fn run(cli: Cli) -> Result<()> {
             )?;
             if let Some(list) = exclude {
                 let names = read_list(&list)?;
+                let total = data.utterances.len();
                 data = data.split(&names)?.0;
+                if data.utterances.is_empty() {
+                    anyhow::bail!(
+                        "{}: excludes all {total} utterances of {}, so nothing is left to build from; exclude fewer",
+                        list.display(),
+                        corpus.display()
+                    );
+                }
+            }
+            let mut ignored: Vec<String> = data.skipped.iter().map(|s| s.to_string()).collect();
+            ignored.extend(config.validate_for_corpus(&config_origin, &data)?);
+            if strict && let Some(first) = ignored.first() {
+                anyhow::bail!("{first} (--strict refuses to skip it; {} item(s) in all)", ignored.len());
+            }
+            for item in &ignored {
+                triseme::Progress::note(&bars, item);
             }
             let (model, report) = triseme::build(&data, &config, &bars)?;
             bars.finish();
+            if strict && !report.skipped_utterances.is_empty() {
+                anyhow::bail!(
+                    "{} utterance(s) would be left out of the model (frames that could not be filled): {} (--strict)",
+                    report.skipped_utterances.len(),
+                    report.skipped_utterances.join(", ")
+                );
+            }
             commands::about(model.save(&output), "writing", &output)?;
             if !cli.quiet {
                 eprintln!(
@@ -407,6 +443,7 @@ fn print_stdout(text: &str) -> Result<()> {
 }
 
 fn main() -> ExitCode {
+    guard::install_signal_cleanup();
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

@@ -341,7 +341,8 @@ fn check_replaceable_sequence(dir: &Path) -> Result<(), FormatError> {
             origin,
             None,
             FormatErrorKind::Unrepresentable {
-                detail: "an OBJ sequence here: the path exists and is not a folder; give a new folder name".into(),
+                detail: "an OBJ sequence here: the path exists and is not a folder; give a new folder name"
+                    .into(),
             },
         ));
     }

@@ -93,7 +93,10 @@ mod tests {
     fn devices_directories_and_large_files_are_refused_by_name() {
         let dir = tempfile::tempdir().unwrap();
         let e = read_capped(dir.path(), 10, "text").unwrap_err().to_string();
-        assert_eq!(e, format!("{}: a directory, not a regular file; give the path of a file", dir.path().display()));
+        assert_eq!(
+            e,
+            format!("{}: a directory, not a regular file; give the path of a file", dir.path().display())
+        );
         #[cfg(unix)]
         {
             let e = read_capped(Path::new("/dev/zero"), 10, "text").unwrap_err().to_string();

@@ -253,7 +253,10 @@ impl TextGrid {
         if same.len() > 1 {
             return Err(self.error(
                 None,
-                FormatErrorKind::AmbiguousTier { name: name.to_owned(), positions: same.iter().map(|i| i + 1).collect() },
+                FormatErrorKind::AmbiguousTier {
+                    name: name.to_owned(),
+                    positions: same.iter().map(|i| i + 1).collect(),
+                },
             ));
         }
         self.tier(name).ok_or_else(|| {

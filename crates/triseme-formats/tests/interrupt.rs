@@ -2,7 +2,6 @@
 //! temporary file of a write in progress. Its own test binary, because it removes every
 //! temporary file of the process (tests in another binary run in another process).
 
-
 use triseme_formats::atomic;
 
 #[test]

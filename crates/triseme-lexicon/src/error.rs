@@ -45,6 +45,17 @@ pub enum LexiconError {
         /// The unknown words as written in the text (punctuation stripped).
         words: Vec<String>,
     },
+    /// A word longer than [`crate::MAX_WORD_CHARS`] (shown shortened).
+    #[error(
+        "word {start:?}… has {chars} characters, more than the {} a word may have (is a space missing?)",
+        crate::MAX_WORD_CHARS
+    )]
+    WordTooLong {
+        /// Its first 24 characters.
+        start: String,
+        /// Its length in characters.
+        chars: usize,
+    },
     /// A word asks for a pronunciation variant the dictionary does not have, e.g. `a(3)`.
     #[error("word {word:?} has {available} pronunciation(s) in the dictionary, not variant {variant}")]
     NoSuchVariant {
@@ -62,7 +73,7 @@ pub enum LexiconError {
         word: String,
     },
     /// A speaking rate that is not a finite positive number.
-    #[error("speaking rate {rate} is not a finite number above 0")]
+    #[error("speaking rate {rate} is outside 0.1 to 10 (1 = the pace of the corpus, 2 = twice as fast)")]
     InvalidRate {
         /// The offending value.
         rate: f64,

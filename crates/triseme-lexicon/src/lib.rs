@@ -44,4 +44,11 @@ pub use error::LexiconError;
 pub use text::{
     Break, PronouncedWord, Token, TranscribeOptions, Transcript, UnknownWords, WordSource, transcribe,
 };
-pub use timing::{TimedText, TimingOptions, synthesize_timing, time_transcript, validate_rate};
+pub use timing::{
+    MAX_RATE, MIN_RATE, TimedText, TimingOptions, synthesize_timing, time_transcript, validate_rate,
+};
+
+/// Longest word accepted, in characters (the longest word of English dictionaries,
+/// *pneumonoultramicroscopicsilicovolcanoconiosis*, has 45). A longer "word" is refused before
+/// any lookup or guess, and the error shows only its start.
+pub const MAX_WORD_CHARS: usize = 64;

@@ -216,6 +216,13 @@ pub fn transcribe(
                 }
             }
             Piece::Word { text: written, variant } => {
+                let chars = written.chars().count();
+                if chars > crate::MAX_WORD_CHARS {
+                    return Err(LexiconError::WordTooLong {
+                        start: written.chars().take(24).collect(),
+                        chars,
+                    });
+                }
                 let word = match pronounce_word(dict, written, variant, options.unknown_words)? {
                     Some(w) => w,
                     None => {

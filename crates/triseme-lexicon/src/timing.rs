@@ -80,9 +80,14 @@ impl TimedText {
     }
 }
 
-/// Checks a speaking rate: finite and above 0.
+/// Slowest speaking rate accepted (a tenth of the model's pace).
+pub const MIN_RATE: f64 = 0.1;
+/// Fastest speaking rate accepted (ten times the model's pace: phones of a few milliseconds).
+pub const MAX_RATE: f64 = 10.0;
+
+/// Checks a speaking rate: finite, within [`MIN_RATE`]..=[`MAX_RATE`].
 pub fn validate_rate(rate: f64) -> Result<f64, LexiconError> {
-    if rate.is_finite() && rate > 0.0 { Ok(rate) } else { Err(LexiconError::InvalidRate { rate }) }
+    if (MIN_RATE..=MAX_RATE).contains(&rate) { Ok(rate) } else { Err(LexiconError::InvalidRate { rate }) }
 }
 
 /// Text to timed phones: [`transcribe`], then [`time_transcript`].

@@ -505,7 +505,9 @@ fn extent_outliers(seq: &LandmarkSeq, stable: &[usize], cs: [f64; 3]) -> Vec<usi
     }
     extents
         .into_iter()
-        .filter(|&(_, e)| !(e.is_finite() && e <= OUTLIER_EXTENT_FACTOR * med && e >= med / OUTLIER_EXTENT_FACTOR))
+        .filter(|&(_, e)| {
+            !(e.is_finite() && e <= OUTLIER_EXTENT_FACTOR * med && e >= med / OUTLIER_EXTENT_FACTOR)
+        })
         .map(|(t, _)| t)
         .collect()
 }

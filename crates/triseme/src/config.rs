@@ -351,7 +351,10 @@ impl BuildConfig {
                     return mismatch(
                         key,
                         show_set(set),
-                        format!("{} landmarks cannot fix a head pose; give at least 3 that do not move with speech", i.len()),
+                        format!(
+                            "{} landmarks cannot fix a head pose; give at least 3 that do not move with speech",
+                            i.len()
+                        ),
                     );
                 }
                 Ok(_) => {}

@@ -225,7 +225,12 @@ impl Corpus {
         let (selected, rest): (Vec<Utterance>, Vec<Utterance>) =
             self.utterances.into_iter().partition(|u| names.contains(&u.name));
         Ok((
-            Corpus { root: self.root.clone(), points: self.points, utterances: rest, skipped: self.skipped.clone() },
+            Corpus {
+                root: self.root.clone(),
+                points: self.points,
+                utterances: rest,
+                skipped: self.skipped.clone(),
+            },
             Corpus { root: self.root, points: self.points, utterances: selected, skipped: self.skipped },
         ))
     }
@@ -294,7 +299,9 @@ pub fn scan_utterances(dir: &Path) -> Result<(Vec<PathBuf>, Vec<Skipped>), Corpu
         };
         if meta.is_dir() {
             let has_obj = std::fs::read_dir(&p).is_ok_and(|mut d| {
-                d.any(|f| f.is_ok_and(|f| f.path().extension().is_some_and(|x| x.eq_ignore_ascii_case("obj"))))
+                d.any(|f| {
+                    f.is_ok_and(|f| f.path().extension().is_some_and(|x| x.eq_ignore_ascii_case("obj")))
+                })
             });
             if has_obj {
                 out.push(p);
@@ -328,7 +335,9 @@ pub fn scan_utterances(dir: &Path) -> Result<(Vec<PathBuf>, Vec<Skipped>), Corpu
         if !names.contains_key(&stem) {
             skipped.push(Skipped {
                 path: a,
-                reason: format!("an alignment with no landmarks beside it (no {stem}.npy or {stem}/ folder); skipped"),
+                reason: format!(
+                    "an alignment with no landmarks beside it (no {stem}.npy or {stem}/ folder); skipped"
+                ),
             });
         }
     }
@@ -423,13 +432,14 @@ pub fn load(dir: &Path, config: &CorpusConfig, progress: &(dyn Fn() + Sync)) -> 
             } else {
                 u.npy_path.with_extension(ext)
             };
-            if other != u.alignment_path
-                && other.is_file()
-                && !same_file(&other, &u.alignment_path)
-            {
+            if other != u.alignment_path && other.is_file() && !same_file(&other, &u.alignment_path) {
                 skipped.push(Skipped {
                     path: other,
-                    reason: format!("ignored: {} is the alignment used for {}", u.alignment_path.display(), u.name),
+                    reason: format!(
+                        "ignored: {} is the alignment used for {}",
+                        u.alignment_path.display(),
+                        u.name
+                    ),
                 });
             }
         }

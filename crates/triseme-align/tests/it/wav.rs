@@ -333,13 +333,20 @@ fn odd_sized_padded_chunks_before_data_are_read() {
 #[test]
 fn valid_but_undecoded_encodings_are_called_unsupported_not_malformed() {
     // 64-bit float (with the 18-byte fmt of real files: cbSize = 0), IMA and Microsoft ADPCM.
-    for (tag, bits, name) in [(0x0003u16, 64u16, "IEEE float"), (0x0011, 4, "IMA ADPCM"), (0x0002, 4, "Microsoft ADPCM")] {
+    for (tag, bits, name) in
+        [(0x0003u16, 64u16, "IEEE float"), (0x0011, 4, "IMA ADPCM"), (0x0002, 4, "Microsoft ADPCM")]
+    {
         let mut v = header(tag, bits.max(8), &[0; 64]);
         v[34..36].copy_from_slice(&bits.to_le_bytes());
         let e = err(&v);
         assert!(matches!(e, AlignError::Unsupported { .. }), "{name}: {e:?}");
         let text = e.to_string();
-        assert!(text.contains(&format!("({name}), {bits} bits per sample (a valid WAV encoding, not one this build decodes")), "{text}");
+        assert!(
+            text.contains(&format!(
+                "({name}), {bits} bits per sample (a valid WAV encoding, not one this build decodes"
+            )),
+            "{text}"
+        );
     }
 }
 
@@ -352,7 +359,9 @@ fn implausible_sample_rates_are_refused() {
         let e = err(&v);
         assert_eq!(
             e.to_string(),
-            format!("bad.wav: sample rate {rate} Hz is not usable (expected 4000 to 768000 Hz; speech needs at least 4 kHz)")
+            format!(
+                "bad.wav: sample rate {rate} Hz is not usable (expected 4000 to 768000 Hz; speech needs at least 4 kHz)"
+            )
         );
     }
 }
@@ -361,10 +370,16 @@ fn implausible_sample_rates_are_refused() {
 fn devices_and_directories_are_not_read() {
     let dir = tempfile::tempdir().unwrap();
     let e = triseme_align::read_wav(dir.path()).unwrap_err();
-    assert_eq!(e.to_string(), format!("{}: a directory, not a regular file; give the path of a WAV file", dir.path().display()));
+    assert_eq!(
+        e.to_string(),
+        format!("{}: a directory, not a regular file; give the path of a WAV file", dir.path().display())
+    );
     #[cfg(unix)]
     {
         let e = triseme_align::read_wav(std::path::Path::new("/dev/zero")).unwrap_err();
-        assert_eq!(e.to_string(), "/dev/zero: a character device, not a regular file; give the path of a WAV file");
+        assert_eq!(
+            e.to_string(),
+            "/dev/zero: a character device, not a regular file; give the path of a WAV file"
+        );
     }
 }

@@ -114,4 +114,3 @@ fn a_failed_folder_replacement_leaves_the_old_folder_and_no_temporary() {
     assert_eq!(entries(dir.path()), ["seq"]);
     assert_eq!(entries(&target), ["b.obj"]);
 }
-

@@ -359,8 +359,10 @@ fn an_obj_sequence_replaces_the_whole_folder_or_nothing() {
     names.sort();
     assert_eq!(names, (0..T).map(|t| format!("utt_{t:04}.obj")).collect::<Vec<_>>());
     // Nothing but the folder is left beside it (no temporary or old folder).
-    let beside: Vec<String> =
-        std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    let beside: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
     assert_eq!(beside, ["seq"]);
     // A folder that holds anything but OBJ files is not an OBJ sequence: refused, untouched.
     let mine = dir.path().join("mine");
@@ -386,7 +388,8 @@ fn an_obj_sequence_replaces_the_whole_folder_or_nothing() {
         std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o555)).unwrap();
         let shorter = triseme_core::Animation {
             fps: anim.fps,
-            frames: triseme_core::LandmarkSeq::new(2, P, anim.frames.as_slice()[..2 * 3 * P].to_vec()).unwrap(),
+            frames: triseme_core::LandmarkSeq::new(2, P, anim.frames.as_slice()[..2 * 3 * P].to_vec())
+                .unwrap(),
             coefficients: None,
         };
         let failed = write_obj_sequence(&seq, &shorter, &TRIANGLES, "utt");

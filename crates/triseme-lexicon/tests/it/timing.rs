@@ -124,14 +124,22 @@ fn rate_divides_speech_but_not_the_edges() {
 
 #[test]
 fn invalid_rates_and_options() {
-    for rate in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+    for rate in [0.0, -1.0, f64::NAN, f64::INFINITY, 1e9, 10.001, 0.099] {
         match timed("bin", rate, &TimingOptions::default()) {
             Err(LexiconError::InvalidRate { rate: r }) => assert!(r.to_bits() == rate.to_bits()),
             other => panic!("rate {rate}: {other:?}"),
         }
     }
     let msg = timed("bin", 0.0, &TimingOptions::default()).unwrap_err().to_string();
-    assert_eq!(msg, "speaking rate 0 is not a finite number above 0");
+    assert_eq!(msg, "speaking rate 0 is outside 0.1 to 10 (1 = the pace of the corpus, 2 = twice as fast)");
+    let msg = timed("bin", 1e9, &TimingOptions::default()).unwrap_err().to_string();
+    assert_eq!(
+        msg,
+        "speaking rate 1000000000 is outside 0.1 to 10 (1 = the pace of the corpus, 2 = twice as fast)"
+    );
+    for rate in [0.1, 10.0] {
+        assert!(timed("bin", rate, &TimingOptions::default()).is_ok(), "rate {rate}");
+    }
     let bad = TimingOptions { leading_silence: -0.1, ..TimingOptions::default() };
     assert_eq!(
         timed("bin", 1.0, &bad).unwrap_err(),

@@ -156,3 +156,21 @@ fn transcripts_are_deterministic_and_serialisable() {
     let back: Transcript = serde_json::from_str(&json).unwrap();
     assert_eq!(back, a);
 }
+
+#[test]
+fn an_absurdly_long_word_is_refused_quickly_and_not_printed_back() {
+    let word = "a".repeat(100_000);
+    let t0 = std::time::Instant::now();
+    for result in [guessing(&format!("place {word} now")), strict(&word)] {
+        let e = result.unwrap_err();
+        assert!(matches!(e, LexiconError::WordTooLong { chars: 100_000, .. }), "{e:?}");
+        assert_eq!(
+            e.to_string(),
+            "word \"aaaaaaaaaaaaaaaaaaaaaaaa\"… has 100000 characters, more than the 64 a word may have (is a space missing?)"
+        );
+    }
+    assert!(t0.elapsed().as_secs_f64() < 1.0, "took {:?}", t0.elapsed());
+    // The longest dictionary-style word still goes through the fallback.
+    assert!(guessing("pneumonoultramicroscopicsilicovolcanoconiosis").is_ok());
+    assert!(guessing(&"b".repeat(64)).is_ok());
+}
