@@ -6,6 +6,7 @@
 //! (a diff, a list of problems) so tests call them directly instead of spawning cargo. Few
 //! dependencies (anyhow, sha2, triseme-taxonomy) keep `cargo xtask` quick to compile.
 
+pub mod adversarial;
 pub mod args;
 pub mod bench;
 pub mod datasets;

@@ -17,6 +17,12 @@ struct Command {
 
 const COMMANDS: &[Command] = &[
     Command {
+        name: "adversarial",
+        summary: "run issue 14's adversarial cases against the release CLI (ulimit -v 4000000, time limit)",
+        usage: xtask::adversarial::USAGE,
+        run: xtask::adversarial::run,
+    },
+    Command {
         name: "bench",
         summary: "run the benchmarks and write docs/benchmarks.md (`bench lle`: LLE vs scikit-learn only)",
         usage: bench::USAGE,

@@ -99,7 +99,7 @@ pub enum AlignError {
         /// What it is, e.g. `a character device`.
         what: &'static str,
     },
-    /// The file is larger than [`crate::wav::MAX_WAV_BYTES`].
+    /// The file is larger than [`crate::MAX_WAV_BYTES`].
     #[error(
         "{origin}: {bytes} bytes is more than the {limit}-byte limit for a WAV file (about 2 hours of 16-bit 16 kHz stereo); cut the audio into shorter files"
     )]
@@ -114,8 +114,8 @@ pub enum AlignError {
     /// The clip's sample rate is outside what speech audio can have.
     #[error(
         "{origin}: sample rate {sample_rate} Hz is not usable (expected {} to {} Hz; speech needs at least 4 kHz)",
-        crate::wav::MIN_SAMPLE_RATE,
-        crate::wav::MAX_SAMPLE_RATE
+        crate::MIN_SAMPLE_RATE,
+        crate::MAX_SAMPLE_RATE
     )]
     BadSampleRate {
         /// The file or clip.

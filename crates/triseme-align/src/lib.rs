@@ -48,6 +48,7 @@ pub use transcript::{
     AlignedUtterance, Pronouncer, PronunciationMap, TranscriptWord, lookup_transcript, split_transcript,
 };
 pub use wav::{
-    CLIP_ORIGIN, MAX_SAMPLE_MAGNITUDE, SILENCE_THRESHOLD_DBFS, TARGET_SAMPLE_RATE, decode_wav,
-    decode_wav_native, prepare_clip, read_wav, rms_dbfs,
+    CLIP_ORIGIN, MAX_SAMPLE_MAGNITUDE, MAX_SAMPLE_RATE, MAX_WAV_BYTES, MIN_SAMPLE_RATE,
+    SILENCE_THRESHOLD_DBFS, TARGET_SAMPLE_RATE, decode_wav, decode_wav_native, prepare_clip, read_wav,
+    rms_dbfs,
 };

@@ -111,7 +111,7 @@ pub(crate) fn eval(args: EvalArgs, bars: &Bars) -> Result<()> {
         &args.corpus,
     )?;
     for item in &corpus.skipped {
-        bars.note(&item.to_string());
+        bars.note(&format!("{item}; skipped"));
     }
     if let Some(list) = &args.only {
         corpus = corpus.split(&read_list(list)?)?.1;

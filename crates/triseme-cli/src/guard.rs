@@ -21,11 +21,12 @@ pub(crate) const FPS_RANGE: (f64, f64) = (1.0, 1000.0);
 /// Default `synth --max-frames`: one hour at 25 fps.
 pub(crate) const DEFAULT_MAX_FRAMES: usize = 90_000;
 
-/// Bytes a synthesised frame of `points` landmarks needs, over every copy synthesis and export
-/// hold at once (the composition, the filtered frames, the reconstruction, the corpus-convention
-/// copy and the output buffer: 6 copies of 3 `f32` per landmark, rounded up).
+/// Bytes a synthesised frame of `points` landmarks needs at the peak, over the copies synthesis
+/// and export hold at once: 3 `f32` triples per landmark (measured: a 40,000-frame `.npy`
+/// synthesis of the 468-point fixture model peaks at 494 MB RSS, 12.4 KB a frame; this says
+/// 17.9 KB, docs/bad-input.md "Resource limits").
 pub(crate) fn bytes_per_frame(points: usize) -> u64 {
-    6 * 12 * points as u64 + 4096
+    3 * 12 * points as u64 + 1024
 }
 
 /// On SIGINT or SIGTERM: remove the temporary files and folders of the writes in progress

@@ -286,10 +286,14 @@ fn run(cli: Cli) -> Result<()> {
                     );
                 }
             }
-            let mut ignored: Vec<String> = data.skipped.iter().map(|s| s.to_string()).collect();
+            let mut ignored: Vec<String> = data.skipped.iter().map(|s| format!("{s}; skipped")).collect();
             ignored.extend(config.validate_for_corpus(&config_origin, &data)?);
             if strict && let Some(first) = ignored.first() {
-                anyhow::bail!("{first} (--strict refuses to skip it; {} item(s) in all)", ignored.len());
+                anyhow::bail!(
+                    "{}; --strict refuses to skip it ({} item(s) in all; without --strict each is skipped with a note)",
+                    first.trim_end_matches("; skipped"),
+                    ignored.len()
+                );
             }
             for item in &ignored {
                 triseme::Progress::note(&bars, item);

@@ -467,7 +467,9 @@ impl BuildConfig {
             return invalid("lle.threshold", k.to_string(), "must be \"auto\" or a distance ≥ 0");
         }
         if !(MIN_FPS..=MAX_FPS).contains(&c.fps) {
-            return invalid("corpus.fps", c.fps.to_string(), "must be between 1 and 1000 frames per second");
+            let shown =
+                if c.fps != 0.0 && c.fps.abs() < 1e-4 { format!("{:e}", c.fps) } else { c.fps.to_string() };
+            return invalid("corpus.fps", shown, "must be between 1 and 1000 frames per second");
         }
         if self.lle.neighbors < 2 {
             return invalid("lle.neighbors", self.lle.neighbors.to_string(), "must be at least 2");

@@ -289,11 +289,11 @@ pub fn scan_utterances(dir: &Path) -> Result<(Vec<PathBuf>, Vec<Skipped>), Corpu
                 } else {
                     format!("a broken symbolic link ({e})")
                 };
-                skipped.push(skip(format!("{why}; skipped")));
+                skipped.push(skip(why));
                 continue;
             }
             Err(e) => {
-                skipped.push(skip(format!("cannot be read ({e}); skipped")));
+                skipped.push(skip(format!("cannot be read ({e})")));
                 continue;
             }
         };
@@ -306,13 +306,13 @@ pub fn scan_utterances(dir: &Path) -> Result<(Vec<PathBuf>, Vec<Skipped>), Corpu
             if has_obj {
                 out.push(p);
             } else {
-                skipped.push(skip("a folder without .obj frames, so not an utterance; skipped".into()));
+                skipped.push(skip("a folder without .obj frames, so not an utterance".into()));
             }
         } else if is_npy_name(&p) {
             if meta.is_file() {
                 out.push(p);
             } else {
-                skipped.push(skip(format!("{}, not a regular file; skipped", kind_of(&meta))));
+                skipped.push(skip(format!("{}, not a regular file", kind_of(&meta))));
             }
         } else if is_alignment_name(&p) && meta.is_file() {
             alignments.push(p);
@@ -335,9 +335,7 @@ pub fn scan_utterances(dir: &Path) -> Result<(Vec<PathBuf>, Vec<Skipped>), Corpu
         if !names.contains_key(&stem) {
             skipped.push(Skipped {
                 path: a,
-                reason: format!(
-                    "an alignment with no landmarks beside it (no {stem}.npy or {stem}/ folder); skipped"
-                ),
+                reason: format!("an alignment with no landmarks beside it (no {stem}.npy or {stem}/ folder)"),
             });
         }
     }

@@ -3,6 +3,7 @@
 mod bad_input;
 mod demo;
 mod end_to_end;
+mod reliability;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

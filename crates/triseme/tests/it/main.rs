@@ -3,6 +3,7 @@
 mod bad_input;
 mod bundle;
 mod planted;
+mod reliability;
 mod synth;
 
 use std::path::{Path, PathBuf};
