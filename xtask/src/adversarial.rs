@@ -797,7 +797,7 @@ fn make_cases(work: &Path, corpus: &Path, m: &str, a: &str, bin: &Path) -> Resul
             let out = d.join("m.tsm");
             Ok((sv(&["build", &p(&c), "-o", &p(&out), "--strict"]), vec![(out, None)]))
         },
-        fail(&["--strict refuses to skip it", "5 item(s)"]),
+        fail(&["--strict refuses to skip it", "4 item(s)"]),
         None,
     )?;
     add(

@@ -95,6 +95,9 @@ fn not_an_input(output: &Path, output_is_folder: bool, inputs: &[(&str, &Path)])
                 input.display()
             );
         }
+    }
+    for (role, input) in inputs {
+        let Ok(inp) = std::fs::canonicalize(input) else { continue };
         let corpus_file = output.exists()
             && output
                 .extension()
