@@ -175,7 +175,10 @@ fn wav(rate: u32, seconds: f64, extra: &[(&[u8; 4], &[u8])], tag: u16, bits: u16
     v
 }
 
-fn textgrid(tiers: &[(&str, &[(f64, f64, &str)])]) -> String {
+/// `(name, intervals)` of one tier; an interval is `(start, end, label)`.
+type Tier<'a> = (&'a str, &'a [(f64, f64, &'a str)]);
+
+fn textgrid(tiers: &[Tier<'_>]) -> String {
     let end = tiers.iter().flat_map(|(_, iv)| iv.iter().map(|x| x.1)).fold(0.0, f64::max);
     let mut s = format!(
         "File type = \"ooTextFile\"\nObject class = \"TextGrid\"\n\nxmin = 0\nxmax = {end}\ntiers? <exists>\nsize = {}\nitem []:\n",
@@ -432,13 +435,16 @@ fn run_case(bin: &Path, case: &Case, dir: &Path) -> Result<(Option<i32>, bool, S
     Ok((status.code(), signalled, stderr))
 }
 
+/// What a case's setup returns: the arguments and the outputs to check.
+type Setup = (Vec<String>, Vec<(PathBuf, Option<usize>)>);
+
 /// Every case, with its inputs made under `work/cases/NAME`.
 fn make_cases(work: &Path, corpus: &Path, m: &str, a: &str, bin: &Path) -> Result<Vec<Case>> {
     let cases_dir = work.join("cases");
     let mut cases = Vec::new();
     let mut add = |class: u8,
                    name: &'static str,
-                   setup: &dyn Fn(&Path) -> Result<(Vec<String>, Vec<(PathBuf, Option<usize>)>)>,
+                   setup: &dyn Fn(&Path) -> Result<Setup>,
                    expect: Expect,
                    signal: Option<&'static str>|
      -> Result<()> {
@@ -562,7 +568,7 @@ fn make_cases(work: &Path, corpus: &Path, m: &str, a: &str, bin: &Path) -> Resul
             let mut header = b"\x93NUMPY\x01\x00".to_vec();
             let dict = "{'descr': '<f2', 'fortran_order': False, 'shape': (1099511627776, 468, 3), }";
             let mut text = dict.to_owned();
-            while (10 + text.len() + 1) % 64 != 0 {
+            while !(10 + text.len() + 1).is_multiple_of(64) {
                 text.push(' ');
             }
             text.push('\n');
@@ -851,7 +857,7 @@ fn make_cases(work: &Path, corpus: &Path, m: &str, a: &str, bin: &Path) -> Resul
         let frames = data.len() / (468 * 3);
         let dict = format!("{{'descr': '<f4', 'fortran_order': False, 'shape': ({frames}, 468, 3), }}");
         let mut text = dict;
-        while (10 + text.len() + 1) % 64 != 0 {
+        while !(10 + text.len() + 1).is_multiple_of(64) {
             text.push(' ');
         }
         text.push('\n');

@@ -369,7 +369,7 @@ impl Registrar {
                 let d = (0..3).map(|k| (f64::from(q[k]) - centre[k]).powi(2)).sum::<f64>().sqrt();
                 if d.is_finite() { m.max(d) } else { f64::INFINITY }
             });
-            if !(reach <= OUTLIER_REACH_FACTOR * radius) {
+            if reach > OUTLIER_REACH_FACTOR * radius {
                 data[t * frame_len..(t + 1) * frame_len].fill(f32::NAN);
                 outliers.push(t);
                 continue;
@@ -383,7 +383,7 @@ impl Registrar {
         let floor = OUTLIER_MIN_RESIDUAL * radius;
         let limit = (OUTLIER_RESIDUAL_FACTOR * typical).max(floor);
         for &(t, r) in &residuals {
-            if !(r <= limit) {
+            if r.is_nan() || r > limit {
                 valid[t] = false;
                 poses[t] = None;
                 data[t * frame_len..(t + 1) * frame_len].fill(f32::NAN);
