@@ -37,7 +37,15 @@ pub fn remove_in_flight() -> usize {
     };
     for p in &paths {
         if p.is_dir() {
-            let _ = std::fs::remove_dir_all(p);
+            // The writing thread may still create a file in the folder while it is removed
+            // (then `remove_dir_all` finds it not empty); once the folder is gone, nothing can
+            // be created in it, so a few tries converge.
+            for _ in 0..100 {
+                if std::fs::remove_dir_all(p).is_ok() || !p.exists() {
+                    break;
+                }
+                std::thread::sleep(std::time::Duration::from_millis(1));
+            }
         } else {
             let _ = std::fs::remove_file(p);
         }
