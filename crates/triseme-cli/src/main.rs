@@ -450,6 +450,12 @@ fn main() -> ExitCode {
     guard::install_signal_cleanup();
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(_) if triseme_formats::atomic::interrupted() => {
+            // The SIGINT/SIGTERM handler removed this write's temporary and is about to exit
+            // with 128 + the signal; the write's own error is a consequence, not news.
+            std::thread::sleep(std::time::Duration::from_secs(5));
+            ExitCode::from(130)
+        }
         Err(e) => {
             eprintln!("error: {}", error_chain(&e));
             ExitCode::FAILURE

@@ -13,6 +13,16 @@ use std::sync::Mutex;
 /// them ([`remove_in_flight`], called by the CLI's SIGINT/SIGTERM handler).
 static IN_FLIGHT: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 
+/// Set by [`remove_in_flight`]: the writes in progress lost their temporaries on purpose.
+static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Whether [`remove_in_flight`] has run: a write that fails after it failed because of the
+/// interruption (its temporary was removed), not because of its input; the caller should let
+/// the signal handler finish the process instead of reporting the write's error.
+pub fn interrupted() -> bool {
+    INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst)
+}
+
 fn track(path: &Path) {
     if let Ok(mut g) = IN_FLIGHT.lock() {
         g.push(path.to_path_buf());
@@ -31,6 +41,7 @@ fn untrack(path: &Path) {
 /// returns how many there were. For a signal handler: after it, the process should exit
 /// without finishing the writes (their targets are left as they were before).
 pub fn remove_in_flight() -> usize {
+    INTERRUPTED.store(true, std::sync::atomic::Ordering::SeqCst);
     let paths = match IN_FLIGHT.lock() {
         Ok(mut g) => std::mem::take(&mut *g),
         Err(_) => return 0,

@@ -565,6 +565,7 @@ fn an_interrupted_synth_leaves_no_temporary_file() {
             assert!(!out.exists(), "an interrupted sequence is not in place");
         } else {
             // It finished before the signal: then the sequence is complete.
+            assert!(status.success(), "{signal}: exit {status:?} without an interrupted write");
             assert_eq!(std::fs::read_dir(&out).unwrap().count(), 6000);
         }
     }
