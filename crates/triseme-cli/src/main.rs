@@ -4,6 +4,7 @@
 mod alignment_args;
 mod batch;
 mod commands;
+mod guard;
 mod progress;
 mod rig;
 mod values;
@@ -51,6 +52,10 @@ enum Command {
         /// manifest.tsv (else in name order): the set `eval --holdout` evaluates.
         #[arg(long, conflicts_with = "exclude", value_parser = values::holdout)]
         holdout: Option<triseme::holdout::Holdout>,
+        /// Refuse to build when anything would be skipped or ignored (an entry of the corpus that
+        /// is not an utterance, a missing topology file, an utterance left out of the model).
+        #[arg(long)]
+        strict: bool,
     },
     /// Print a model's viseme table in the layout of the paper's Table 1.
     Table1 {
@@ -241,6 +246,9 @@ struct SynthArgs {
     /// Apply an expression: NAME:INTENSITY@START-END (seconds); repeatable.
     #[arg(long = "expression", value_parser = triseme::synth::parse_expression_use)]
     expressions: Vec<triseme_animation::ExpressionUse>,
+    /// Refuse timings longer than this many output frames (memory is sized before synthesis).
+    #[arg(long, default_value_t = guard::DEFAULT_MAX_FRAMES)]
+    max_frames: usize,
 }
 
 #[derive(clap::Args)]
@@ -311,8 +319,13 @@ fn load_config(corpus: &Path, explicit: Option<&Path>) -> Result<BuildConfig> {
 
 fn run(cli: Cli) -> Result<()> {
     let bars = Bars::new(cli.quiet);
+    guard::check(&cli.command)?;
     match cli.command {
-        Command::Build { corpus, output, config, print_config, exclude, holdout } => {
+        Command::Build { corpus, output, config, print_config, exclude, holdout, strict } => {
+            let config_origin = config.as_ref().map_or_else(
+                || corpus.join("triseme.toml").display().to_string(),
+                |c| c.display().to_string(),
+            );
             let config = load_config(&corpus, config.as_deref())?;
             if print_config {
                 print!("{}", config.to_toml());
@@ -327,7 +340,27 @@ fn run(cli: Cli) -> Result<()> {
             )?;
             if let Some(list) = exclude {
                 let names = read_list(&list)?;
+                let total = data.utterances.len();
                 data = data.split(&names)?.0;
+                if data.utterances.is_empty() {
+                    anyhow::bail!(
+                        "{}: excludes all {total} utterances of {}, so nothing is left to build from; exclude fewer",
+                        list.display(),
+                        corpus.display()
+                    );
+                }
+            }
+            let mut ignored: Vec<String> = data.skipped.iter().map(|s| format!("{s}; skipped")).collect();
+            ignored.extend(config.validate_for_corpus(&config_origin, &data)?);
+            if strict && let Some(first) = ignored.first() {
+                anyhow::bail!(
+                    "{}; --strict refuses to skip it ({} item(s) in all; without --strict each is skipped with a note)",
+                    first.trim_end_matches("; skipped"),
+                    ignored.len()
+                );
+            }
+            for item in &ignored {
+                triseme::Progress::note(&bars, item);
             }
             if let Some(h) = holdout {
                 let names = triseme::holdout::select(&data, h)?;
@@ -335,6 +368,13 @@ fn run(cli: Cli) -> Result<()> {
             }
             let (model, report) = triseme::build(&data, &config, &bars)?;
             bars.finish();
+            if strict && !report.skipped_utterances.is_empty() {
+                anyhow::bail!(
+                    "{} utterance(s) would be left out of the model (frames that could not be filled): {} (--strict)",
+                    report.skipped_utterances.len(),
+                    report.skipped_utterances.join(", ")
+                );
+            }
             commands::about(model.save(&output), "writing", &output)?;
             if !cli.quiet {
                 eprintln!(
@@ -481,8 +521,15 @@ fn print_stdout(text: &str) -> Result<()> {
 }
 
 fn main() -> ExitCode {
+    guard::install_signal_cleanup();
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(_) if triseme_formats::atomic::interrupted() => {
+            // The SIGINT/SIGTERM handler removed this write's temporary and is about to exit
+            // with 128 + the signal; the write's own error is a consequence, not news.
+            std::thread::sleep(std::time::Duration::from_secs(5));
+            ExitCode::from(130)
+        }
         Err(e) => {
             eprintln!("error: {}", error_chain(&e));
             ExitCode::FAILURE

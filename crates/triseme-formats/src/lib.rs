@@ -30,6 +30,7 @@ mod htk;
 mod interop;
 mod json;
 mod labfile;
+pub mod limits;
 mod npy;
 mod obj;
 mod text;

@@ -5,6 +5,7 @@ mod characters;
 mod demo;
 mod end_to_end;
 mod newcomer;
+mod reliability;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

@@ -183,3 +183,21 @@ fn the_unknown_word_message_names_the_flag() {
     let msg = strict("bin zqxv now").unwrap_err().to_string();
     assert!(msg.contains("--guess-unknown"), "{msg}");
 }
+
+#[test]
+fn an_absurdly_long_word_is_refused_quickly_and_not_printed_back() {
+    let word = "a".repeat(100_000);
+    let t0 = std::time::Instant::now();
+    for result in [guessing(&format!("place {word} now")), strict(&word)] {
+        let e = result.unwrap_err();
+        assert!(matches!(e, LexiconError::WordTooLong { chars: 100_000, .. }), "{e:?}");
+        assert_eq!(
+            e.to_string(),
+            "word \"aaaaaaaaaaaaaaaaaaaaaaaa\"… has 100000 characters, more than the 64 a word may have (is a space missing?)"
+        );
+    }
+    assert!(t0.elapsed().as_secs_f64() < 1.0, "took {:?}", t0.elapsed());
+    // The longest dictionary-style word still goes through the fallback.
+    assert!(guessing("pneumonoultramicroscopicsilicovolcanoconiosis").is_ok());
+    assert!(guessing(&"b".repeat(64)).is_ok());
+}

@@ -7,6 +7,7 @@ mod figures;
 mod holdout;
 mod interop;
 mod planted;
+mod reliability;
 mod synth;
 
 use std::path::{Path, PathBuf};
