@@ -374,8 +374,9 @@ fn retargeted_rig() -> Vec<u8> {
 }
 
 #[test]
+#[ignore = "needs Chromium (chromium on PATH or TRISEME_CHROMIUM)"]
 fn a_retargeted_rig_plays_in_the_viewer() {
-    let exe = chromium_or_skip!();
+    let exe = chromium_or_fail();
     let page = write("rig.html", &retargeted_rig(), None);
     let state = body_state(&exe, &format!("{}?t=1.0", page.url), &[]);
     assert_eq!(attr(&state, "data-ready"), Some("1"), "{state:?}");

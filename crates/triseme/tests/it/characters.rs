@@ -162,12 +162,26 @@ fn retargeting_the_test_rig_writes_a_valid_animated_glb_and_leaves_the_rig_alone
     let err = triseme::rig::retarget(&bad, &Default::default(), &weights, &none).unwrap_err().to_string();
     assert!(err.contains("bad.glb") && err.contains("magic"), "{err}");
     assert!(!none.exists());
-    let Some(validator) = validator_dir() else {
-        println!(
-            "skipped the Khronos validation: not installed (run `npm install --prefix target/ci-tools gltf-validator@2.0.0-dev.3.10`)"
-        );
-        return;
-    };
+}
+
+#[test]
+#[ignore = "needs the Khronos glTF validator (npm install --prefix target/ci-tools gltf-validator@2.0.0-dev.3.10, or TRISEME_GLTF_VALIDATOR_DIR)"]
+fn the_retargeted_rig_passes_the_khronos_validator() {
+    let validator = validator_dir().expect(
+        "the Khronos glTF validator is not installed: npm install --prefix target/ci-tools gltf-validator@2.0.0-dev.3.10",
+    );
+    let m = model();
+    let phones = sentence();
+    let synthesis = Synthesizer::new(m, triseme::RuleKind::Quartet)
+        .unwrap()
+        .synthesize(&phones, &SynthOptions::default())
+        .unwrap();
+    let cal = triseme::rig::calibration(m).unwrap();
+    let weights = triseme::rig::arkit(&cal, &synthesis.animation, &phones).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.glb");
+    triseme::rig::retarget(&crate::root().join("fixtures/rig/head.glb"), &Default::default(), &weights, &out)
+        .unwrap();
     let text = validate(&validator, &out);
     println!("{text}");
     assert!(text.lines().next().unwrap().contains(": 0 errors,"), "{text}");
