@@ -10,7 +10,7 @@ pub(crate) struct AlignmentArgs {
     /// default: the model's phone_tier if present, else the only phone tier of the file.
     #[arg(long, conflicts_with = "speaker")]
     pub tier: Option<String>,
-    /// Read this speaker's tier ("<NAME> - phones"/"<NAME> - phone": multi-speaker MFA, FAVE).
+    /// Read this speaker's tier ("SPEAKER - phones" or "SPEAKER - phone": multi-speaker MFA, FAVE).
     #[arg(long)]
     pub speaker: Option<String>,
     /// The label set of the phone labels: auto (detected and reported), arpabet, ipa or sampa.
@@ -39,7 +39,7 @@ pub(crate) struct TierArgs {
     /// The phone tier of the corpus's alignments (overrides the model's phone_tier).
     #[arg(long, conflicts_with = "speaker")]
     pub tier: Option<String>,
-    /// Read this speaker's phone tier ("<NAME> - phones") of the corpus's alignments.
+    /// Read this speaker's phone tier ("SPEAKER - phones") of the corpus's alignments.
     #[arg(long)]
     pub speaker: Option<String>,
 }

@@ -101,7 +101,7 @@ pub(crate) struct RetargetArgs {
     /// The words spoken in --audio.
     #[arg(long)]
     transcript: Option<String>,
-    /// A TOML name map for rigs with other target names: a [targets] table of
+    /// A TOML name map for rigs with other target names: a table named targets, of
     /// "rig target" = "arkitName" entries.
     #[arg(long)]
     map: Option<PathBuf>,
