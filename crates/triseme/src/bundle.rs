@@ -268,6 +268,13 @@ pub fn write<T: Serialize>(path: &Path, value: &T) -> Result<(), BundleError> {
 
 /// Reads a bundle from `path`.
 pub fn read<T: DeserializeOwned>(path: &Path) -> Result<T, BundleError> {
+    decode(&read_bytes(path)?, &path.display().to_string())
+}
+
+/// A bundle's bytes, read with the same bounds as [`read`]: a regular file only (a device,
+/// FIFO or folder is refused before any byte is read), never more than a header and the largest
+/// payload.
+pub fn read_bytes(path: &Path) -> Result<Vec<u8>, BundleError> {
     use std::io::Read;
     let shown = path.display().to_string();
     let io = |source| BundleError::Io { path: shown.clone(), source };
@@ -281,5 +288,5 @@ pub fn read<T: DeserializeOwned>(path: &Path) -> Result<T, BundleError> {
     let cap = HEADER_LEN as u64 + MAX_PAYLOAD + 1;
     let mut bytes = Vec::with_capacity(meta.len().min(cap) as usize);
     file.take(cap).read_to_end(&mut bytes).map_err(io)?;
-    decode(&bytes, &shown)
+    Ok(bytes)
 }

@@ -156,8 +156,7 @@ impl Model {
     /// Loads a model bundle, checking magic, version, length and checksum, then that its parts
     /// agree ([`Model::validate`]).
     pub fn load(path: &Path) -> Result<Model, Error> {
-        let bytes = std::fs::read(path)
-            .map_err(|source| bundle::BundleError::Io { path: path.display().to_string(), source })?;
+        let bytes = bundle::read_bytes(path)?;
         Model::from_bytes(&bytes, &path.display().to_string())
     }
 
