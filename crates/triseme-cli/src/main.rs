@@ -241,7 +241,7 @@ struct SynthArgs {
     #[arg(long, ignore_case = true)]
     synthesis: Option<triseme::SynthMode>,
     /// Average this many recorded units per slot (default 24; 1 without --synthesis = paper).
-    #[arg(long, value_parser = parse_average)]
+    #[arg(long)]
     average: Option<usize>,
     /// Apply an expression: NAME:INTENSITY@START-END (seconds); repeatable.
     #[arg(long = "expression", value_parser = triseme::synth::parse_expression_use)]
@@ -286,7 +286,7 @@ struct EvalArgs {
     #[arg(long, default_value_t = 1000)]
     bootstrap: usize,
     /// Average this many recorded units per slot (default 24).
-    #[arg(long, value_parser = parse_average)]
+    #[arg(long)]
     average: Option<usize>,
     /// Low-pass cut-off in Hz.
     #[arg(long, default_value_t = triseme_animation_default_cutoff(), allow_negative_numbers = true)]
@@ -294,14 +294,6 @@ struct EvalArgs {
     /// Write the full report as JSON.
     #[arg(long)]
     json: Option<PathBuf>,
-}
-
-/// `--average`: a whole number of units, at least 1.
-fn parse_average(s: &str) -> Result<usize, String> {
-    match s.trim().parse::<usize>() {
-        Ok(n) if n >= 1 => Ok(n),
-        _ => Err(format!("{s:?} is not a number of units ≥ 1 (1 = the paper's single optimal sequence)")),
-    }
 }
 
 fn triseme_animation_default_cutoff() -> f64 {

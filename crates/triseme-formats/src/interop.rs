@@ -416,7 +416,19 @@ pub fn speaker_of(name: &str) -> Option<&str> {
 /// The index of the phone tier among `names` (interval tiers only: `usable[i]`).
 fn choose_tier(names: &[&str], usable: &[bool], choice: &TierChoice) -> Result<usize, FormatErrorKind> {
     let available = || names.iter().map(|n| (*n).to_owned()).collect::<Vec<_>>();
-    let exact = |want: &str| names.iter().position(|n| n.trim().eq_ignore_ascii_case(want.trim()));
+    // A name given twice (ignoring case) is refused, not resolved to the first.
+    let exact = |want: &str| -> Result<Option<usize>, FormatErrorKind> {
+        let same: Vec<usize> =
+            (0..names.len()).filter(|&i| names[i].trim().eq_ignore_ascii_case(want.trim())).collect();
+        match same.as_slice() {
+            [] => Ok(None),
+            [one] => Ok(Some(*one)),
+            many => Err(FormatErrorKind::DuplicateTier {
+                name: want.to_owned(),
+                positions: many.iter().map(|i| i + 1).collect(),
+            }),
+        }
+    };
     let speaker = |want: &str| -> Vec<usize> {
         (0..names.len())
             .filter(|&i| {
@@ -453,7 +465,7 @@ fn choose_tier(names: &[&str], usable: &[bool], choice: &TierChoice) -> Result<u
     };
     match choice {
         TierChoice::Auto => auto(),
-        TierChoice::Exact(want) => exact(want).ok_or_else(|| FormatErrorKind::NoPhoneTier {
+        TierChoice::Exact(want) => exact(want)?.ok_or_else(|| FormatErrorKind::NoPhoneTier {
             what: format!("no tier named {want:?}"),
             available: available(),
         }),
@@ -469,7 +481,7 @@ fn choose_tier(names: &[&str], usable: &[bool], choice: &TierChoice) -> Result<u
             }),
         },
         TierChoice::Preferred(want) => {
-            if let Some(i) = exact(want) {
+            if let Some(i) = exact(want)? {
                 return Ok(i);
             }
             if let [one] = speaker(want).as_slice() {

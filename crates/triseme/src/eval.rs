@@ -127,7 +127,9 @@ fn pearson(a: &[f64], b: &[f64]) -> f64 {
         saa += (x - ma).powi(2);
         sbb += (y - mb).powi(2);
     }
-    if saa == 0.0 || sbb == 0.0 { f64::NAN } else { sab / (saa * sbb).sqrt() }
+    // A constant series (up to rounding in its mean) has no correlation.
+    let flat = |ss: f64, m: f64| ss <= 1e-24 * n * m.abs().max(1.0).powi(2);
+    if flat(saa, ma) || flat(sbb, mb) { f64::NAN } else { sab / (saa * sbb).sqrt() }
 }
 
 /// An utterance's name and per-method sums.

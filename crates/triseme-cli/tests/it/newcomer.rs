@@ -69,7 +69,8 @@ fn the_held_out_fixture_evaluates_without_a_list_file() {
     assert!(!stderr(&o).contains("not held-out"), "{}", stderr(&o));
     // The mean face's lip opening is constant: its correlation is undefined, shown as n/a.
     let mean = out.lines().find(|l| l.starts_with("mean-face")).unwrap();
-    assert!(mean.trim_end().ends_with("n/a"), "{mean}");
+    // Columns: method, LVE, lip, lower, open r, amplitude, speed, closure, reach.
+    assert_eq!(mean.split_whitespace().nth(4), Some("n/a"), "{mean}");
     // The same set as the shipped list.
     let o2 = triseme(&[
         "eval",
