@@ -116,6 +116,18 @@ fn every_character_format_is_deterministic_and_well_formed() {
     }
 }
 
+/// The ARKit weights of the fixture sentence, synthesised with the default options.
+fn sentence_weights() -> triseme_rig::ArkitWeights {
+    let m = model();
+    let phones = sentence();
+    let synthesis = Synthesizer::new(m, triseme::RuleKind::Quartet)
+        .unwrap()
+        .synthesize(&phones, &SynthOptions::default())
+        .unwrap();
+    let cal = triseme::rig::calibration(m).unwrap();
+    triseme::rig::arkit(&cal, &synthesis.animation, &phones).unwrap()
+}
+
 /// Where the Khronos validator is installed, if it is (as in triseme-formats' glTF tests).
 fn validator_dir() -> Option<PathBuf> {
     let dir = std::env::var_os("TRISEME_GLTF_VALIDATOR_DIR")
@@ -136,14 +148,7 @@ fn validate(validator: &Path, file: &Path) -> String {
 
 #[test]
 fn retargeting_the_test_rig_writes_a_valid_animated_glb_and_leaves_the_rig_alone() {
-    let m = model();
-    let phones = sentence();
-    let synthesis = Synthesizer::new(m, triseme::RuleKind::Quartet)
-        .unwrap()
-        .synthesize(&phones, &SynthOptions::default())
-        .unwrap();
-    let cal = triseme::rig::calibration(m).unwrap();
-    let weights = triseme::rig::arkit(&cal, &synthesis.animation, &phones).unwrap();
+    let weights = sentence_weights();
     let dir = tempfile::tempdir().unwrap();
     let rig = dir.path().join("head.glb");
     std::fs::copy(crate::root().join("fixtures/rig/head.glb"), &rig).unwrap();
@@ -173,14 +178,7 @@ fn the_retargeted_rig_passes_the_khronos_validator() {
     let validator = validator_dir().expect(
         "the Khronos glTF validator is not installed: npm install --prefix target/ci-tools gltf-validator@2.0.0-dev.3.10",
     );
-    let m = model();
-    let phones = sentence();
-    let synthesis = Synthesizer::new(m, triseme::RuleKind::Quartet)
-        .unwrap()
-        .synthesize(&phones, &SynthOptions::default())
-        .unwrap();
-    let cal = triseme::rig::calibration(m).unwrap();
-    let weights = triseme::rig::arkit(&cal, &synthesis.animation, &phones).unwrap();
+    let weights = sentence_weights();
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out.glb");
     triseme::rig::retarget(&crate::root().join("fixtures/rig/head.glb"), &Default::default(), &weights, &out)
