@@ -115,9 +115,13 @@ fn std_dev(a: &[f64]) -> f64 {
     (a.iter().map(|x| (x - m).powi(2)).sum::<f64>() / n).sqrt()
 }
 
-fn pearson(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len() as f64;
-    if a.len() < 2 {
+/// Pearson correlation over the common length of `a` and `b` (NaN for fewer than two points or
+/// a constant series); the evaluation's and the character validation's one copy.
+pub(crate) fn pearson(a: &[f64], b: &[f64]) -> f64 {
+    let len = a.len().min(b.len());
+    let (a, b) = (&a[..len], &b[..len]);
+    let n = len as f64;
+    if len < 2 {
         return f64::NAN;
     }
     let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);

@@ -15,6 +15,7 @@ use triseme_rig::mouth::{FACEMESH_POINTS, LANDMARKS, NOSE_TIP};
 use triseme_rig::rhubarb::{CueOptions, FrameTiming};
 use triseme_rig::{Calibration, CalibrationSample, Cue, MouthFeatures, MouthFrame};
 
+use crate::eval::pearson;
 use crate::{Error, Model};
 
 /// The character formats `triseme synth --format` writes.
@@ -247,22 +248,6 @@ pub struct CharacterValidation {
     pub out_of_range: usize,
     /// Share of frames per cue shape (synthesised), for orientation.
     pub shapes: Vec<(String, f64)>,
-}
-
-/// Pearson correlation (NaN for fewer than two points or a constant series).
-pub fn pearson(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len().min(b.len());
-    if n < 2 {
-        return f64::NAN;
-    }
-    let (ma, mb) = (a[..n].iter().sum::<f64>() / n as f64, b[..n].iter().sum::<f64>() / n as f64);
-    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
-    for (x, y) in a.iter().zip(b) {
-        sab += (x - ma) * (y - mb);
-        saa += (x - ma).powi(2);
-        sbb += (y - mb).powi(2);
-    }
-    if saa == 0.0 || sbb == 0.0 { f64::NAN } else { sab / (saa * sbb).sqrt() }
 }
 
 /// Resynthesises every utterance of `held_out` from its own alignment and compares the character
