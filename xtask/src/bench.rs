@@ -903,10 +903,10 @@ impl Report {
     fn render_targets(&self, s: &mut String) {
         let mut rows: Vec<String> = Vec::new();
         let check = |ok: bool| if ok { "met" } else { "not met" };
-        for id_prefix in ["synth/grid400/quartet/avg24/3.00s", "synth/fixture42/quartet/avg24/3.00s"] {
+        for id_prefix in ["synth/grid400/quartet/hybrid/3.00s", "synth/fixture42/quartet/hybrid/3.00s"] {
             if let Some(r) = self.find(id_prefix) {
                 let setup =
-                    self.find(&id_prefix.replace("synth/", "synth_setup/").replace("/avg24/3.00s", ""));
+                    self.find(&id_prefix.replace("synth/", "synth_setup/").replace("/hybrid/3.00s", ""));
                 let total = r.median_ns + setup.map_or(0.0, |x| x.median_ns);
                 rows.push(format!(
                     "| synthesis of a 3 s utterance after loading (`{}` + `synth_setup`) | < 5 ms | {} | {} |",

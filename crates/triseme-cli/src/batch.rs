@@ -141,7 +141,7 @@ pub(crate) fn run(args: &SynthArgs, list: &Path, bars: &Bars) -> Result<()> {
         bail!("{}: the batch list has no lines (one per output: KIND<TAB>INPUT<TAB>OUTPUT)", list.display());
     }
     // The rule is checked once, before any line (a bad rule is not a per-line failure).
-    let first = Synthesizer::new(&model, args.rule)?;
+    let first = crate::commands::synthesizer(&model, args.rule, &args.settings)?;
     let mode = crate::commands::resolve_mode(args.synthesis, args.average, &first, bars);
     let mut options = SynthOptions {
         fps: args.fps.unwrap_or(config.corpus.fps),
@@ -152,6 +152,7 @@ pub(crate) fn run(args: &SynthArgs, list: &Path, bars: &Bars) -> Result<()> {
     if let Some(average) = args.average {
         options = options.with_average(average);
     }
+    options = args.settings.apply(options).context("--set")?;
     drop(first);
     if triseme::audio::ALIGNER == "even" && lines.iter().any(|l| matches!(l.input, Input::Audio { .. })) {
         bars.note("this build has no PocketSphinx: the phones of audio lines are spread evenly over the speech (build with --features pocketsphinx for forced alignment)");
@@ -162,7 +163,7 @@ pub(crate) fn run(args: &SynthArgs, list: &Path, bars: &Bars) -> Result<()> {
     let results: Vec<Option<Failure>> = lines
         .par_iter()
         .map_init(
-            || Synthesizer::new(&model, args.rule),
+            || crate::commands::synthesizer(&model, args.rule, &args.settings),
             |synth, line| {
                 let outcome = match synth {
                     Ok(synth) => run_line(&model, synth, args, &options, &config.corpus.phone_tier, line),

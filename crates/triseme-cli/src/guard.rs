@@ -13,7 +13,7 @@ use anyhow::{Result, bail};
 use crate::{Command, EmbedCommand, EvalArgs, SynthArgs};
 
 /// Largest `--average` accepted (each averaged candidate costs one more composition).
-pub(crate) const MAX_AVERAGE: usize = 64;
+pub(crate) const MAX_AVERAGE: usize = triseme::synth::MAX_AVERAGE;
 
 /// Output frame rates accepted by `synth --fps` and `render --fps`.
 pub(crate) const FPS_RANGE: (f64, f64) = (1.0, 1000.0);

@@ -8,10 +8,11 @@
 //! (`grid400` or `fixture42`) so the numbers never pass for each other.
 //!
 //! Bench ids (the `xtask bench` report parses the duration suffix):
-//! * `synth/<corpus>/<rule>/avg<K>/<seconds>s`: [`Synthesizer::synthesize`] with a prepared
-//!   synthesizer, for each rule at `--average 24` (the default) and `--average 1` (the paper's
-//!   single path), on a held-out 3-second utterance and on 30 s made of ten held-out
-//!   utterances back to back (the per-second scaling);
+//! * `synth/<corpus>/<rule>/<mode>/<seconds>s`: [`Synthesizer::synthesize`] with a prepared
+//!   synthesizer, for each rule under each `--synthesis` mode (`hybrid`, the default: 16 units
+//!   averaged and blended with the model's target MLPs; `averaged`; `paper`, the single path),
+//!   on a held-out 3-second utterance and on 30 s made of ten held-out utterances back to back
+//!   (the per-second scaling);
 //! * `synth_setup/<corpus>/<rule>`: [`Synthesizer::new`] (the rule's cost table), which
 //!   `triseme synth` pays once per call;
 //! * `model_load/<corpus>/file` and `/bytes`: [`Model::load`] of the saved bundle (file in the
@@ -23,8 +24,7 @@ use std::hint::black_box;
 use std::path::PathBuf;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use triseme::synth::DEFAULT_AVERAGE;
-use triseme::{BuildConfig, Corpus, Model, Quiet, RuleKind, SynthOptions, Synthesizer};
+use triseme::{BuildConfig, Corpus, Model, Quiet, RuleKind, SynthMode, SynthOptions, Synthesizer};
 use triseme_core::{Alignment, PhoneSegment};
 use triseme_testdata::{shared_dir as grid_dir, utterances as manifest_names, workspace_root};
 
@@ -95,15 +95,15 @@ fn benches(c: &mut Criterion) {
     let mut group = c.benchmark_group("synth");
     for rule in RuleKind::ALL {
         let synth = Synthesizer::new(&s.model, rule).expect("synthesizer");
-        for average in [DEFAULT_AVERAGE, 1] {
-            let options = SynthOptions { average, ..SynthOptions::default() };
+        for mode in SynthMode::ALL {
+            let options = SynthOptions::mode(mode);
             for (target, long) in [(&s.short, false), (&s.long, true)] {
                 // The long target only for the default rule: it shows the scaling per second.
                 if long && rule != RuleKind::Quartet {
                     continue;
                 }
                 let seconds = target.end() - target.start();
-                let id = BenchmarkId::new(format!("{label}/{rule}/avg{average}"), format!("{seconds:.2}s"));
+                let id = BenchmarkId::new(format!("{label}/{rule}/{mode}"), format!("{seconds:.2}s"));
                 group.bench_function(id, |b| {
                     b.iter(|| synth.synthesize(black_box(target), &options).expect("synthesis"))
                 });

@@ -23,6 +23,7 @@ pub mod rig;
 pub mod stability;
 pub mod synth;
 pub mod text;
+pub mod tuning;
 pub mod window;
 
 pub use build::{BuildReport, build};

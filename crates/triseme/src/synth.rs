@@ -111,7 +111,7 @@ impl Default for SynthOptions {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum SynthMode {
-    /// The default: the paper's lattice with the 24 best units per slot averaged, blended with
+    /// The default: the paper's lattice with the 16 best units per slot averaged, blended with
     /// the model's learned target trajectory, liveliness restored and bilabials closed
     /// ([`DEFAULT_GUIDE`], `docs/synthesis.md`).
     Hybrid,
@@ -163,7 +163,9 @@ impl SynthOptions {
             guide: None,
         };
         match mode {
-            SynthMode::Hybrid => SynthOptions { guide: Some(DEFAULT_GUIDE), ..base },
+            SynthMode::Hybrid => {
+                SynthOptions { guide: Some(DEFAULT_GUIDE), average: DEFAULT_HYBRID_AVERAGE, ..base }
+            }
             SynthMode::Averaged => base,
             SynthMode::Paper => SynthOptions { average: 1, ..base },
         }
@@ -179,22 +181,27 @@ impl SynthOptions {
     }
 }
 
-/// The hybrid synthesis's settings, chosen on a validation split of the GRID dev data
-/// (`docs/synthesis.md`): the paper's lattice's 24 best units per slot, 35 % units and 65 % the
-/// target trajectory, coefficients scaled by 1.06, 0.25 of the detail added back, bilabials
-/// pulled 70 % of the way to their closed shape.
+/// The hybrid synthesis's settings, chosen by `cargo xtask experiment tune` on two validation
+/// folds of the GRID dev data, never the test split (`docs/synthesis.md`): the paper's
+/// lattice's 16 best units per slot, 35 % units and 65 % the target trajectory, coefficients
+/// scaled by 1.06, 0.4 of the detail added back, bilabials pulled 70 % of the way to their
+/// closed shape.
 pub const DEFAULT_GUIDE: crate::guided::GuideOptions = crate::guided::GuideOptions {
     candidates: 200,
     target: 1.0,
     theta: 1.0,
     join: 0.2,
-    average: DEFAULT_AVERAGE,
+    average: DEFAULT_HYBRID_AVERAGE,
     blend: 0.35,
     gain: 1.06,
     guided: false,
-    detail: 0.25,
+    detail: 0.4,
     closure: 0.7,
 };
+
+/// Units averaged per slot in the hybrid synthesis (its target trajectory carries the
+/// accuracy that the averaged synthesis gets from 24), chosen with [`DEFAULT_GUIDE`].
+pub const DEFAULT_HYBRID_AVERAGE: usize = 16;
 
 /// The result of one synthesis.
 #[derive(Debug, Clone)]
@@ -223,7 +230,13 @@ impl std::fmt::Debug for Synthesizer<'_> {
 
 /// Builds the substitution rule `kind` for `model`.
 pub fn rule_for(model: &Model, kind: RuleKind) -> Result<AnyRule, Error> {
-    let quartet = QuartetRule::new(model.table.clone()).with_same_quartet_cost(SAME_QUARTET_COST)?;
+    rule_with_cost(model, kind, SAME_QUARTET_COST)
+}
+
+/// [`rule_for`] with another same-quartet substitution cost (the quartet rule's, and the scale
+/// the PCA rule is normalised to).
+pub fn rule_with_cost(model: &Model, kind: RuleKind, same_quartet_cost: f64) -> Result<AnyRule, Error> {
+    let quartet = QuartetRule::new(model.table.clone()).with_same_quartet_cost(same_quartet_cost)?;
     Ok(match kind {
         RuleKind::Quartet => quartet.into(),
         RuleKind::Pca => PcaDistanceRule::new(model.cluster_means.clone())?.normalised_to(&quartet)?.into(),
@@ -235,7 +248,18 @@ pub fn rule_for(model: &Model, kind: RuleKind) -> Result<AnyRule, Error> {
 impl<'m> Synthesizer<'m> {
     /// A synthesizer for `model` under `rule`.
     pub fn new(model: &'m Model, rule: RuleKind) -> Result<Synthesizer<'m>, Error> {
-        let rule = rule_for(model, rule)?;
+        Synthesizer::with_same_quartet_cost(model, rule, SAME_QUARTET_COST)
+    }
+
+    /// A synthesizer for `model` under `rule`, with another cost of substituting a phoneme with
+    /// the same quartet ([`SAME_QUARTET_COST`] by default; `same-quartet` in
+    /// [`crate::tuning::Overrides`]).
+    pub fn with_same_quartet_cost(
+        model: &'m Model,
+        rule: RuleKind,
+        same_quartet_cost: f64,
+    ) -> Result<Synthesizer<'m>, Error> {
+        let rule = rule_with_cost(model, rule, same_quartet_cost)?;
         let table = CostTable::new(&model.db, &rule)?;
         let mean_face = model.mean_face.iter().map(|&v| v as f32).collect();
         let closed = crate::guided::closed_shapes(&model.db);
@@ -480,6 +504,9 @@ pub const SAME_QUARTET_COST: f64 = 0.9;
 /// Default of [`SynthOptions::average`], chosen on a validation split of GRID
 /// (docs/synthesis.md).
 pub const DEFAULT_AVERAGE: usize = 24;
+
+/// The most units a slot may average (`--average`, `average=` in [`crate::tuning::Overrides`]).
+pub const MAX_AVERAGE: usize = 64;
 
 /// Default low-pass cut-off (Hz), chosen on a validation split of GRID (docs/synthesis.md):
 /// still above the 4–5 Hz syllable rate and the bulk of articulatory motion.
