@@ -575,6 +575,8 @@ pub fn parse_table1(text: &str) -> BTreeMap<String, (String, bool)> {
             continue;
         }
         for m in members.split(',').map(str::trim).filter(|m| !m.is_empty()) {
+            // `?` marks a learned quartet the bootstrap does not reproduce: still learned.
+            let m = m.trim_end_matches('?');
             let name = m.trim_end_matches(['†', '‡']);
             out.insert(name.to_owned(), (quartet.to_owned(), name == m));
         }
@@ -587,8 +589,11 @@ pub fn parse_table1(text: &str) -> BTreeMap<String, (String, bool)> {
 pub struct TableAgreement {
     /// Phonemes whose quartet the model learned from its own samples.
     pub learned: usize,
-    /// Of those, how many the full model learned with the same quartet.
+    /// Of those, how many the full model learned with the same quartet (after the axes are
+    /// matched, see [`quartet_agreement`]).
     pub same: usize,
+    /// Of those, how many the full model learned with every digit within one.
+    pub within_one: usize,
     /// Ordered pairs (desired, candidate) of distinct phonemes learned by both models.
     pub pairs: usize,
     /// Of those, how many the quartet inclusion rule (candidate ⊂ desired, digit-wise ≤) judges
@@ -607,15 +612,74 @@ fn included(candidate: &str, desired: &str) -> bool {
     candidate.len() == desired.len() && candidate.bytes().zip(desired.bytes()).all(|(c, d)| c <= d)
 }
 
-/// Compares `model`'s table with `full`'s: equal quartets, and agreement of the inclusion rule
-/// over every ordered pair of phonemes both learned.
+/// The order of `model`'s four digits that agrees best (least L1 over the phonemes both learned)
+/// with `full`'s, the first in lexicographic order among equals: two builds' star axes come out
+/// in arbitrary order, so digits are only comparable once the axes are matched.
+pub fn match_axes(
+    full: &BTreeMap<String, (String, bool)>,
+    model: &BTreeMap<String, (String, bool)>,
+) -> [usize; 4] {
+    let digits = |q: &str| -> Option<[u8; 4]> {
+        let b = q.as_bytes();
+        (b.len() == 4 && b.iter().all(u8::is_ascii_digit))
+            .then(|| [b[0] - b'0', b[1] - b'0', b[2] - b'0', b[3] - b'0'])
+    };
+    let both: Vec<([u8; 4], [u8; 4])> = model
+        .iter()
+        .filter(|(_, v)| v.1)
+        .filter_map(|(p, v)| full.get(p).filter(|f| f.1).and_then(|f| Some((digits(&v.0)?, digits(&f.0)?))))
+        .collect();
+    let mut best = ([0, 1, 2, 3], u32::MAX);
+    for a in 0..4 {
+        for b in 0..4 {
+            for c in 0..4 {
+                for d in 0..4 {
+                    let perm = [a, b, c, d];
+                    if (0..4).any(|i| (0..i).any(|j| perm[i] == perm[j])) {
+                        continue;
+                    }
+                    let cost: u32 = both
+                        .iter()
+                        .map(|(m, f)| (0..4).map(|k| u32::from(m[perm[k]].abs_diff(f[k]))).sum::<u32>())
+                        .sum();
+                    if cost < best.1 {
+                        best = (perm, cost);
+                    }
+                }
+            }
+        }
+    }
+    best.0
+}
+
+/// Compares `model`'s table with `full`'s after matching `model`'s axes to `full`'s
+/// ([`match_axes`]): equal quartets, quartets within one digit, and agreement of the inclusion
+/// rule over every ordered pair of phonemes both learned.
 pub fn quartet_agreement(
     full: &BTreeMap<String, (String, bool)>,
     model: &BTreeMap<String, (String, bool)>,
 ) -> TableAgreement {
+    let order = match_axes(full, model);
+    let permuted: BTreeMap<String, (String, bool)> = model
+        .iter()
+        .map(|(p, (q, l))| {
+            let b = q.as_bytes();
+            let q = if b.len() == 4 { order.iter().map(|&o| char::from(b[o])).collect() } else { q.clone() };
+            (p.clone(), (q, *l))
+        })
+        .collect();
+    let model = &permuted;
     let learned: Vec<(&String, &String)> =
         model.iter().filter(|(_, v)| v.1).map(|(p, v)| (p, &v.0)).collect();
     let same = learned.iter().filter(|(p, q)| full.get(*p).is_some_and(|f| f.1 && &f.0 == *q)).count();
+    let within_one = learned
+        .iter()
+        .filter(|(p, q)| {
+            full.get(*p).is_some_and(|f| {
+                f.1 && f.0.len() == q.len() && f.0.bytes().zip(q.bytes()).all(|(a, b)| a.abs_diff(b) <= 1)
+            })
+        })
+        .count();
     let both: Vec<(&String, &String)> =
         learned.iter().filter_map(|&(p, q)| full.get(p).filter(|f| f.1).map(|f| (q, &f.0))).collect();
     let (mut pairs, mut pairs_same) = (0, 0);
@@ -627,7 +691,7 @@ pub fn quartet_agreement(
             }
         }
     }
-    TableAgreement { learned: learned.len(), same, pairs, pairs_same }
+    TableAgreement { learned: learned.len(), same, within_one, pairs, pairs_same }
 }
 
 /// What the report says about its inputs.
@@ -923,7 +987,8 @@ pub fn render_markdown(ctx: &ReportInputs, analyses: &[(usize, Analysis)]) -> St
          star and the viseme table are re-learned along with the triphone database. The last two columns \
          show how much of the viseme table survives the reduction (means over the size's models): of the \
          phonemes whose quartet a model learned from its own samples, how many have the full model's \
-         quartet; and over every ordered pair of phonemes learned by both models, how often the quartet \
+         quartet, exactly and within one digit, once the model's star axes are matched to the full \
+         model's (the order of digits that agrees best; two builds' axes come out in arbitrary order); and over every ordered pair of phonemes learned by both models, how often the quartet \
          inclusion rule (may the candidate stand in for the desired phoneme?) gives the same answer with \
          both tables.\n"
     );
@@ -939,8 +1004,11 @@ pub fn render_markdown(ctx: &ReportInputs, analyses: &[(usize, Analysis)]) -> St
         let tri = or_unknown(z.mean_of(|m| m.triphones.map(|t| t as f64)), 0);
         let same = z.mean_of(|m| m.quartets.map(|t| t.same as f64));
         let learned = z.mean_of(|m| m.quartets.map(|t| t.learned as f64));
-        let q = match (same, learned) {
-            (Some(a), Some(b)) => format!("{} of {}", num(a, 1), num(b, 0)),
+        let within = z.mean_of(|m| m.quartets.map(|t| t.within_one as f64));
+        let q = match (same, learned, within) {
+            (Some(a), Some(b), Some(w)) => {
+                format!("{} of {} ({} within one digit)", num(a, 1), num(b, 0), num(w, 1))
+            }
             _ => "?".to_owned(),
         };
         let pairs = z
@@ -1347,7 +1415,9 @@ pub fn relative_path(base: &Path, path: &Path) -> String {
     if parts.is_empty() { ".".to_owned() } else { parts.join("/") }
 }
 
-fn run_tool(cmd: &mut Command, what: &str, log: &Path) -> Result<String> {
+/// Runs `cmd` (described as `what`), writing its output to `log`; its stdout and stderr on
+/// success, an error with the log's tail on failure.
+pub fn run_tool(cmd: &mut Command, what: &str, log: &Path) -> Result<String> {
     let out = cmd.output().with_context(|| format!("cannot start {what}"))?;
     let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
     write_atomic(log, text.as_bytes())?;
@@ -1358,7 +1428,8 @@ fn run_tool(cmd: &mut Command, what: &str, log: &Path) -> Result<String> {
     Ok(text)
 }
 
-fn write_list(path: &Path, names: &[String]) -> Result<()> {
+/// Writes `names`, one per line.
+pub fn write_list(path: &Path, names: &[String]) -> Result<()> {
     let mut text = names.join("\n");
     text.push('\n');
     write_atomic(path, text.as_bytes())
@@ -1366,8 +1437,18 @@ fn write_list(path: &Path, names: &[String]) -> Result<()> {
 
 /// Entry point of `cargo xtask experiment`.
 pub fn run(mut args: Args) -> Result<ExitCode> {
+    if args.flag("tune") {
+        return crate::tune::run(args);
+    }
+    if args.flag("permutation") {
+        return crate::permutation::run(args);
+    }
     if !args.flag("reduction") {
-        bail!("expected `cargo xtask experiment reduction [OPTIONS]`\n\n{USAGE}");
+        bail!(
+            "expected `cargo xtask experiment reduction|tune|permutation [OPTIONS]`\n\n{USAGE}\n\n{}\n\n{}",
+            crate::tune::USAGE,
+            crate::permutation::USAGE
+        );
     }
     let root = workspace_root();
     let opts = Options::parse(args, &root)?;
@@ -1678,7 +1759,8 @@ mod tests {
         assert!((a.cells[3][pca][lve].point - (lo + hi) / 2.0).abs() < 1e-9);
         assert_eq!(a.models, [1, 2, 4, 8]);
         // quartet degraded more on LVE: the paragraph says so without claiming support.
-        let sizes = sizes(Some(TableAgreement { learned: 34, same: 4, pairs: 100, pairs_same: 90 }));
+        let sizes =
+            sizes(Some(TableAgreement { learned: 34, same: 4, within_one: 20, pairs: 100, pairs_same: 90 }));
         let text = findings(&a, &sizes, 1);
         assert!(text.contains("The pca rule fared better than quartet"), "{text}");
         assert!(text.contains("go against the paper's claim"), "{text}");
@@ -1761,7 +1843,12 @@ mod tests {
         // M 0000, IH 0002. Candidate ⊂ desired per ordered pair, full vs other:
         // (AA←IH) F/F, (AA←M) F/T, (IH←AA) T/T, (IH←M) T/T, (M←AA) T/T, (M←IH) T/F → 4 of 6.
         let t = quartet_agreement(&full, &other);
-        assert_eq!(t, TableAgreement { learned: 4, same: 1, pairs: 6, pairs_same: 4 });
+        assert_eq!(t, TableAgreement { learned: 4, same: 1, within_one: 3, pairs: 6, pairs_same: 4 });
+        // A table whose axes come out in another order matches once the axes are matched.
+        let swapped = parse_table1("0000  AA\n0100  IH, M\n");
+        assert_eq!(match_axes(&full, &swapped), [0, 2, 3, 1]);
+        let t = quartet_agreement(&full, &swapped);
+        assert_eq!((t.learned, t.same, t.within_one), (3, 3, 3));
         assert_eq!(relative_path(Path::new("/w/main"), Path::new("/w/shared/grid")), "../shared/grid");
         assert_eq!(relative_path(Path::new("/w/main/docs"), Path::new("/w/main/docs/a.svg")), "a.svg");
     }

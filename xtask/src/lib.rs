@@ -15,7 +15,9 @@ pub mod experiment;
 pub mod fsutil;
 pub mod fuzz;
 pub mod manifest;
+pub mod permutation;
 pub mod table2;
+pub mod tune;
 
 use std::path::{Path, PathBuf};
 

@@ -30,7 +30,7 @@ const COMMANDS: &[Command] = &[
     },
     Command {
         name: "experiment",
-        summary: "`experiment reduction`: the paper's corpus-reduction test, written to docs/results.md",
+        summary: "`experiment reduction|tune|permutation`: corpus reduction (docs/results.md), tuning the synthesis on validation folds (docs/synthesis.md), the viseme permutation test",
         usage: experiment::USAGE,
         run: experiment::run,
     },

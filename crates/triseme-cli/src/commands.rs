@@ -47,7 +47,7 @@ pub(crate) fn synth(args: SynthArgs, bars: &Bars) -> Result<()> {
             triseme_formats::TextGridFormat::Long,
         )?;
     }
-    let synth = Synthesizer::new(&model, args.rule)?;
+    let synth = synthesizer(&model, args.rule, &args.settings)?;
     let mode = resolve_mode(args.synthesis, args.average, &synth, bars);
     let mut options = SynthOptions {
         fps: args.fps.unwrap_or(config.corpus.fps),
@@ -58,6 +58,7 @@ pub(crate) fn synth(args: SynthArgs, bars: &Bars) -> Result<()> {
     if let Some(average) = args.average {
         options = options.with_average(average);
     }
+    options = args.settings.apply(options).context("--set")?;
     let t1 = std::time::Instant::now();
     let result = synth.synthesize(&phones, &options)?;
     let took = t1.elapsed();
@@ -86,6 +87,18 @@ pub(crate) fn synth(args: SynthArgs, bars: &Bars) -> Result<()> {
         took.as_secs_f64() * 1e3
     ));
     Ok(())
+}
+
+/// The synthesizer for `rule`, with the same-quartet cost of `settings` where it sets one.
+pub(crate) fn synthesizer<'m>(
+    model: &'m Model,
+    rule: triseme::RuleKind,
+    settings: &triseme::tuning::Overrides,
+) -> Result<Synthesizer<'m>, triseme::Error> {
+    match settings.same_quartet_cost {
+        Some(cost) => Synthesizer::with_same_quartet_cost(model, rule, cost),
+        None => Synthesizer::new(model, rule),
+    }
 }
 
 /// The synthesis method: `--synthesis`, else `paper` for `--average 1` (the paper's setting),
@@ -322,10 +335,32 @@ fn run_eval(
             args.model.display()
         );
     }
+    let variant_synths: Vec<Option<Synthesizer<'_>>> = args
+        .variants
+        .iter()
+        .map(|v| {
+            v.same_quartet_cost
+                .map(|c| Synthesizer::with_same_quartet_cost(model, triseme::RuleKind::Quartet, c))
+                .transpose()
+        })
+        .collect::<Result<_, _>>()?;
+    if !args.variants.is_empty() && !quartet.has_target() {
+        anyhow::bail!(
+            "{}: --variant scores the hybrid synthesis, which needs a target predictor",
+            args.model.display()
+        );
+    }
     let mut methods: Vec<Method<'_>> =
         synthesizers.iter().map(|(r, s)| Method::synth(r.name(), s, options_for(modes[0], s))).collect();
     for &mode in &modes[1..] {
         methods.push(Method::synth(mode.name(), &quartet, options_for(mode, &quartet)));
+    }
+    for (v, s) in args.variants.iter().zip(&variant_synths) {
+        let synth = s.as_ref().unwrap_or(&quartet);
+        let options = v
+            .apply(options_for(triseme::SynthMode::Hybrid, synth))
+            .with_context(|| format!("--variant {v}"))?;
+        methods.push(Method::synth(format!("hybrid[{v}]"), synth, options));
     }
     for (name, w) in &baselines {
         methods.push(Method::window(*name, model, w));
@@ -484,4 +519,76 @@ pub(crate) fn demo(out: &Path, corpus_dir: &Path, text: &str, bars: &Bars) -> Re
     }
     print_stdout(&text_out)?;
     Ok(())
+}
+
+/// `triseme table1`: the model's viseme table (Table 1 layout, TSV, learned only), unstable
+/// quartets marked `?`, or the per-phoneme bootstrap (`--stability`).
+pub(crate) fn table1(path: &Path, tsv: bool, learned: bool, stability: bool, resamples: usize) -> Result<()> {
+    let m = Model::load(path)?;
+    if tsv {
+        let table = if learned { &m.learned } else { &m.table };
+        let mut out = String::from("phoneme\tquartet\n");
+        for (p, q) in table.iter() {
+            out.push_str(&format!("{p}\t{q}\n"));
+        }
+        return print_stdout(&out);
+    }
+    if stability && resamples == 0 {
+        anyhow::bail!("--stability needs --resamples of at least 1");
+    }
+    let boot = if resamples > 0 {
+        triseme::stability::bootstrap(&m, resamples, 0)
+            .with_context(|| format!("the stability of {}", path.display()))?
+    } else {
+        Vec::new()
+    };
+    let unstable: std::collections::BTreeSet<triseme_core::Phoneme> =
+        boot.iter().filter(|s| !s.stable()).map(|s| s.phoneme).collect();
+    let footer = if resamples > 0 {
+        format!(
+            "(? reproduced by fewer than {:.0} % of {resamples} bootstrap resamples of the viseme samples, seed 0: \
+             `triseme table1 --stability` gives the numbers; {} of {} learned quartets are unstable)\n",
+            100.0 * triseme::stability::STABLE_SHARE,
+            unstable.len(),
+            boot.len()
+        )
+    } else {
+        String::new()
+    };
+    let out = if stability {
+        let mut out = format!("phoneme  quartet  samples  same    within 1  95 % interval per digit\n");
+        for s in &boot {
+            let iv: Vec<String> = s
+                .digit_interval
+                .iter()
+                .map(|(a, b)| if a == b { a.to_string() } else { format!("{a}-{b}") })
+                .collect();
+            out.push_str(&format!(
+                "{:<8} {}{} {:>8} {:>6.1}% {:>8.1}%  {}\n",
+                s.phoneme.to_string(),
+                s.quartet,
+                if s.stable() { "    " } else { "?   " },
+                s.samples,
+                100.0 * s.same,
+                100.0 * s.within_one,
+                iv.join(" ")
+            ));
+        }
+        out + &footer
+    } else if learned {
+        let mut out = String::new();
+        for (q, phonemes) in m.learned.by_quartet() {
+            let names: Vec<String> = phonemes
+                .iter()
+                .map(|p| if unstable.contains(p) { format!("{p}?") } else { p.to_string() })
+                .collect();
+            out.push_str(&format!("{q}  {}\n", names.join(", ")));
+        }
+        out + &footer
+    } else {
+        let mut out = m.table1_marked(&unstable);
+        out.push_str("(† no samples in the corpus: the paper's Table 1 quartet; ‡ PIT)\n");
+        out + &footer
+    };
+    print_stdout(&out)
 }

@@ -67,6 +67,14 @@ enum Command {
         /// Only the phonemes learned from the corpus (no fallbacks).
         #[arg(long)]
         learned: bool,
+        /// Print how sure each learned quartet is instead: a bootstrap of the viseme samples on
+        /// the model's own star (share of resamples giving the same quartet, within one digit,
+        /// 95 % interval per digit).
+        #[arg(long, conflicts_with = "tsv")]
+        stability: bool,
+        /// Bootstrap resamples behind the `?` marks and --stability (0: no marks).
+        #[arg(long, default_value_t = triseme::stability::DEFAULT_RESAMPLES)]
+        resamples: usize,
     },
     /// Synthesise mouth motion for a new utterance.
     Synth(SynthArgs),
@@ -240,9 +248,14 @@ struct SynthArgs {
     /// optimal triphone sequence).
     #[arg(long, ignore_case = true)]
     synthesis: Option<triseme::SynthMode>,
-    /// Average this many recorded units per slot (default 24; 1 without --synthesis = paper).
+    /// Average this many recorded units per slot (default 16 in the hybrid synthesis, 24 in the
+    /// averaged one; 1 without --synthesis = paper).
     #[arg(long)]
     average: Option<usize>,
+    /// Override synthesis settings, `key=value,…`: average, cutoff, same-quartet, and for the
+    /// hybrid synthesis blend, gain, detail, closure (docs/synthesis.md), e.g. `gain=1.1,detail=0.3`.
+    #[arg(long = "set", value_name = "SETTINGS", default_value = "")]
+    settings: triseme::tuning::Overrides,
     /// Apply an expression: NAME:INTENSITY@START-END (seconds); repeatable.
     #[arg(long = "expression", value_parser = triseme::synth::parse_expression_use)]
     expressions: Vec<triseme_animation::ExpressionUse>,
@@ -285,12 +298,16 @@ struct EvalArgs {
     /// Bootstrap resamples of the utterances for the 95 % intervals (0 = none).
     #[arg(long, default_value_t = 1000)]
     bootstrap: usize,
-    /// Average this many recorded units per slot (default 24).
+    /// Average this many recorded units per slot (default 16 hybrid, 24 averaged).
     #[arg(long)]
     average: Option<usize>,
     /// Low-pass cut-off in Hz.
     #[arg(long, default_value_t = triseme_animation_default_cutoff(), allow_negative_numbers = true)]
     cutoff: f64,
+    /// Also score the hybrid synthesis (quartet rule) with these settings, `key=value,…` as in
+    /// `synth --set`; repeatable, each named `hybrid[SETTINGS]` in the report.
+    #[arg(long = "variant", value_name = "SETTINGS")]
+    variants: Vec<triseme::tuning::Overrides>,
     /// Write the full report as JSON.
     #[arg(long)]
     json: Option<PathBuf>,
@@ -411,28 +428,8 @@ fn run(cli: Cli) -> Result<()> {
                 eprintln!("  time: {}", secs.join(", "));
             }
         }
-        Command::Table1 { model, tsv, learned } => {
-            let m = Model::load(&model)?;
-            let table = if learned { &m.learned } else { &m.table };
-            let out = if tsv {
-                let mut out = String::from("phoneme\tquartet\n");
-                for (p, q) in table.iter() {
-                    out.push_str(&format!("{p}\t{q}\n"));
-                }
-                out
-            } else if learned {
-                let mut out = String::new();
-                for (q, phonemes) in table.by_quartet() {
-                    let names: Vec<String> = phonemes.iter().map(|p| p.to_string()).collect();
-                    out.push_str(&format!("{q}  {}\n", names.join(", ")));
-                }
-                out
-            } else {
-                let mut out = m.table1();
-                out.push_str("(† no samples in the corpus: the paper's Table 1 quartet; ‡ PIT)\n");
-                out
-            };
-            print_stdout(&out)?;
+        Command::Table1 { model, tsv, learned, stability, resamples } => {
+            commands::table1(&model, tsv, learned, stability, resamples)?
         }
         Command::Synth(args) => commands::synth(args, &bars)?,
         Command::Eval(args) => commands::eval(args, &bars)?,

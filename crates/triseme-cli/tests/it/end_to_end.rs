@@ -214,3 +214,81 @@ fn synth_reads_other_tools_alignments_with_tier_and_label_choices() {
     assert!(!o.status.success());
     assert!(stderr(&o).contains("read the file with --labels sampa"), "{}", stderr(&o));
 }
+
+/// `synth --set`, `eval --variant` and `table1`'s stability marks (the synthesis-quality issue:
+/// every tuned number is a setting a command can change).
+#[test]
+fn settings_change_the_output_variants_are_scored_and_table1_marks_unstable_quartets() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |name: &str, set: &str| {
+        let out = dir.path().join(name);
+        let o = triseme(&[
+            "synth",
+            model(),
+            "--alignment",
+            "fixtures/grid-s1/utterances/pbac3a.TextGrid",
+            "-o",
+            out.to_str().unwrap(),
+            "--set",
+            set,
+        ]);
+        assert!(o.status.success(), "{set}: {}", stderr(&o));
+        std::fs::read(out).unwrap()
+    };
+    let default = run("default.npy", "");
+    assert_eq!(
+        run("same.npy", "average=16,blend=0.35,gain=1.06,detail=0.4,closure=0.7"),
+        default,
+        "the defaults spelt out"
+    );
+    assert_ne!(run("gain.npy", "gain=1.3"), default);
+    assert_ne!(run("sq.npy", "same-quartet=0.1"), default);
+    let o = triseme(&["synth", model(), "--alignment", "x.TextGrid", "-o", "x.npy", "--set", "gian=1"]);
+    assert!(!o.status.success() && stderr(&o).contains("unknown setting \"gian\""), "{}", stderr(&o));
+    let o = triseme(&[
+        "synth",
+        model(),
+        "--alignment",
+        "fixtures/grid-s1/utterances/pbac3a.TextGrid",
+        "-o",
+        dir.path().join("p.npy").to_str().unwrap(),
+        "--synthesis",
+        "paper",
+        "--set",
+        "blend=0.5",
+    ]);
+    assert!(!o.status.success() && stderr(&o).contains("hybrid"), "{}", stderr(&o));
+    let json = dir.path().join("v.json");
+    let o = triseme(&[
+        "-q",
+        "eval",
+        model(),
+        "--corpus",
+        "fixtures/grid-s1",
+        "--rules",
+        "quartet",
+        "--synthesis",
+        "hybrid",
+        "--bootstrap",
+        "0",
+        "--variant",
+        "gain=1.2",
+        "--variant",
+        "average=16,blend=0.35,gain=1.06,detail=0.4,closure=0.7",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    let lve = |m: &str| report["pooled"][m]["lve"].as_f64().unwrap_or_else(|| panic!("{m} missing"));
+    assert_eq!(lve("hybrid[average=16,blend=0.35,gain=1.06,detail=0.4,closure=0.7]"), lve("quartet"));
+    assert_ne!(lve("hybrid[gain=1.2]"), lve("quartet"));
+    let o = triseme(&["table1", model()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("bootstrap resamples") && text.contains('?'), "{text}");
+    let o = triseme(&["table1", model(), "--stability", "--resamples", "50"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.starts_with("phoneme  quartet") && text.contains("of 50 bootstrap"), "{text}");
+}
