@@ -266,24 +266,37 @@ impl Model {
                 self.manifold_phonemes.len()
             ));
         }
+        // The star and the viseme samples live in the space the star was fitted in: the LLE
+        // manifold by default, the lip-PCA space with `viseme.space = "lips"`.
+        let (d, space) = match self.config().map(|c| c.viseme.space) {
+            Ok(crate::config::StarSpace::Lips) => (self.lip_pca.components(), "the lip space"),
+            _ => (d, "the manifold"),
+        };
         if let Some((p, m)) = self.viseme_samples.iter().find(|(_, m)| m.cols() != d) {
-            return Err(format!("the viseme samples of {p} have {} coordinates, the manifold {d}", m.cols()));
+            return Err(format!("the viseme samples of {p} have {} coordinates, {space} {d}", m.cols()));
         }
         let mut star_dims = std::iter::once(&self.star.centre)
             .chain(self.star.axes.iter().chain(&self.star.dropped).map(|b| &b.extremity));
         if let Some(v) = star_dims.find(|v| v.len() != d) {
-            return Err(format!("the star has a point of {} coordinates, the manifold {d}", v.len()));
+            return Err(format!("the star has a point of {} coordinates, {space} {d}", v.len()));
         }
         Ok(())
     }
 
     /// The paper's Table 1 layout of the model's table: phonemes grouped by quartet.
     pub fn table1(&self) -> String {
+        self.table1_marked(&std::collections::BTreeSet::new())
+    }
+
+    /// [`Model::table1`] with a `?` after the learned phonemes in `unstable` (quartets the
+    /// bootstrap of [`crate::stability::bootstrap`] does not reproduce).
+    pub fn table1_marked(&self, unstable: &std::collections::BTreeSet<Phoneme>) -> String {
         let mut out = String::new();
         for (q, phonemes) in self.table.by_quartet() {
             let names: Vec<String> = phonemes
                 .iter()
                 .map(|p| match self.sources.get(p) {
+                    Some(QuartetSource::Learned) | None if unstable.contains(p) => format!("{p}?"),
                     Some(QuartetSource::Learned) | None => p.to_string(),
                     Some(QuartetSource::PaperTable1) => format!("{p}†"),
                     Some(QuartetSource::Pit) => format!("{p}‡"),

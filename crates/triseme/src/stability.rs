@@ -55,3 +55,127 @@ pub fn warnings(model: &Model, report: &BuildReport) -> Vec<String> {
     }
     out
 }
+
+/// A learned quartet is marked unstable (`?` in `triseme table1`) when fewer than this share of
+/// the bootstrap resamples reproduce it.
+pub const STABLE_SHARE: f64 = 0.5;
+
+/// Default number of bootstrap resamples of [`bootstrap`] (`triseme table1`).
+pub const DEFAULT_RESAMPLES: usize = 200;
+
+/// How sure one learned quartet is: the phoneme's viseme samples (and every other phoneme's,
+/// since they share the normalisation) resampled with replacement and coded again on the
+/// model's own star and axis order, so no axis-order ambiguity enters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct QuartetStability {
+    /// The phoneme.
+    pub phoneme: triseme_core::Phoneme,
+    /// The model's learned quartet.
+    pub quartet: triseme_core::Quartet,
+    /// Its viseme samples.
+    pub samples: usize,
+    /// Share of resamples that give the same quartet.
+    pub same: f64,
+    /// Share of resamples whose every digit is within 1 of the model's.
+    pub within_one: f64,
+    /// Per digit, the 2.5 % and 97.5 % quantiles over the resamples (a 95 % interval).
+    pub digit_interval: [(u8, u8); 4],
+}
+
+impl QuartetStability {
+    /// Whether at least [`STABLE_SHARE`] of the resamples reproduce the quartet.
+    pub fn stable(&self) -> bool {
+        self.same >= STABLE_SHARE
+    }
+}
+
+/// The star coder the model was built with, on its own star, keeping the star's axis order
+/// (the model's `coding.axis_order` is applied to the digits afterwards).
+fn coder_of(model: &Model) -> Result<triseme_viseme_model::StarCoder, crate::Error> {
+    let config = model.config()?;
+    Ok(triseme_viseme_model::StarCoder {
+        star: model.star.clone(),
+        weighting: triseme_viseme_model::Weighting::ParticipationRatio {
+            exponent: config.viseme.weighting_exponent,
+        },
+        max_digit: config.viseme.max_digit,
+        order: triseme_viseme_model::AxisOrder::AsFitted,
+        scale_min_samples: config.viseme.scale_min_samples,
+    })
+}
+
+fn ordered(q: triseme_core::Quartet, order: [usize; 4]) -> [u8; 4] {
+    let d = q.digits();
+    order.map(|o| d[o])
+}
+
+/// Codes `samples` as the model's build did (star, weighting, normalisation, axis order).
+fn code(
+    coder: &triseme_viseme_model::StarCoder,
+    order: [usize; 4],
+    samples: &std::collections::BTreeMap<triseme_core::Phoneme, triseme_core::Matrix>,
+) -> Result<std::collections::BTreeMap<triseme_core::Phoneme, [u8; 4]>, crate::Error> {
+    let coding = coder.code_detailed(samples)?;
+    Ok(coding.spreads.iter().map(|(&p, s)| (p, ordered(s.quartet, order))).collect())
+}
+
+/// The bootstrap of the model's learned table (see [`QuartetStability`]): `resamples` draws,
+/// seeded, the same bytes for the same model, count and seed. Errors if the model's own samples
+/// do not reproduce its learned table (a model from another coder).
+pub fn bootstrap(model: &Model, resamples: usize, seed: u64) -> Result<Vec<QuartetStability>, crate::Error> {
+    use rand::{Rng, SeedableRng};
+    let coder = coder_of(model)?;
+    let order = model.coding.axis_order;
+    let own = code(&coder, order, &model.viseme_samples)?;
+    for (p, q) in model.learned.iter() {
+        if own.get(&p) != Some(&q.digits()) {
+            return Err(crate::Error::Insufficient(format!(
+                "the model's viseme samples do not reproduce its learned quartet of {p} ({q}); \
+                 rebuild the model to get its stability"
+            )));
+        }
+    }
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut draws: std::collections::BTreeMap<triseme_core::Phoneme, Vec<[u8; 4]>> = Default::default();
+    for _ in 0..resamples {
+        let resampled: std::collections::BTreeMap<_, _> = model
+            .viseme_samples
+            .iter()
+            .map(|(&p, m)| {
+                let rows: Vec<Vec<f64>> =
+                    (0..m.rows()).map(|_| m.row(rng.random_range(0..m.rows())).to_vec()).collect();
+                (p, triseme_core::Matrix::from_rows(&rows))
+            })
+            .collect();
+        for (p, d) in code(&coder, order, &resampled)? {
+            draws.entry(p).or_default().push(d);
+        }
+    }
+    let mut out = Vec::new();
+    for (p, q) in model.learned.iter() {
+        let list = draws.get(&p).map(Vec::as_slice).unwrap_or_default();
+        let n = list.len().max(1) as f64;
+        let d = q.digits();
+        let same = list.iter().filter(|x| **x == d).count() as f64 / n;
+        let within_one =
+            list.iter().filter(|x| x.iter().zip(&d).all(|(a, b)| a.abs_diff(*b) <= 1)).count() as f64 / n;
+        let digit_interval = std::array::from_fn(|k| {
+            let mut v: Vec<u8> = list.iter().map(|x| x[k]).collect();
+            v.sort_unstable();
+            if v.is_empty() {
+                return (d[k], d[k]);
+            }
+            let at = |f: f64| v[((v.len() - 1) as f64 * f).round() as usize];
+            (at(0.025), at(0.975))
+        });
+        out.push(QuartetStability {
+            phoneme: p,
+            quartet: q,
+            samples: model.viseme_samples.get(&p).map_or(0, |m| m.rows()),
+            same,
+            within_one,
+            digit_interval,
+        });
+    }
+    Ok(out)
+}

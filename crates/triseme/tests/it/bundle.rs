@@ -68,3 +68,18 @@ fn a_crafted_header_cannot_make_the_decoder_allocate() {
     let err = bundle::decode::<Model>(&bytes, "crafted.tsm").unwrap_err();
     assert!(matches!(err, BundleError::Decode { .. }), "{err}");
 }
+
+/// A model whose star is fitted in the lip space (`viseme.space = "lips"`) keeps 8-D viseme
+/// samples next to a 6-D manifold: it must load (the permutation experiment builds one).
+#[test]
+fn a_lip_space_model_reloads() {
+    let mut config = BuildConfig::default();
+    config.viseme.space = triseme::config::StarSpace::Lips;
+    config.target.kind = triseme::config::TargetKind::None;
+    let corpus = triseme::corpus::load(&crate::fixture_corpus(), &config.corpus, &|| {}).unwrap();
+    let model = triseme::build(&corpus, &config, &Quiet).unwrap().0;
+    assert_ne!(model.viseme_samples.values().next().unwrap().cols(), model.manifold.cols());
+    let back = Model::from_bytes(&model.to_bytes().unwrap(), "lips.tsm").unwrap();
+    assert_eq!(back, model);
+    assert!(triseme::stability::bootstrap(&back, 20, 0).is_ok());
+}

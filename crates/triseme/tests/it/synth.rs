@@ -217,3 +217,30 @@ fn the_window_baselines_train_on_the_model_and_predict_finite_trajectories() {
     assert_eq!(labels[2], b, "frame 2's centre 0.25 s lies in B");
     assert_eq!(labels[7], window::label_of(Phoneme::SIL), "beyond the end");
 }
+
+#[test]
+fn the_table_bootstrap_is_seeded_bounded_and_marks_what_it_does_not_reproduce() {
+    let m = model();
+    let a = triseme::stability::bootstrap(m, 60, 0).unwrap();
+    assert_eq!(a, triseme::stability::bootstrap(m, 60, 0).unwrap(), "same seed, same numbers");
+    assert_ne!(a, triseme::stability::bootstrap(m, 60, 1).unwrap(), "another seed draws other resamples");
+    assert_eq!(a.len(), m.learned.len(), "one row per learned phoneme");
+    for s in &a {
+        assert_eq!(m.learned.get(s.phoneme), Some(s.quartet));
+        assert!((0.0..=1.0).contains(&s.same) && s.same <= s.within_one, "{s:?}");
+        for (lo, hi) in s.digit_interval {
+            assert!(lo <= hi && hi <= 6, "{s:?}");
+        }
+    }
+    // The fixture's 42 utterances give some quartets that resampling does not reproduce
+    // (docs/results.md) and, with ~1,500 samples, some that it does.
+    assert!(a.iter().any(|s| !s.stable()), "{a:?}");
+    assert!(a.iter().any(|s| s.stable()), "{a:?}");
+    let unstable: std::collections::BTreeSet<_> =
+        a.iter().filter(|s| !s.stable()).map(|s| s.phoneme).collect();
+    let marked = m.table1_marked(&unstable);
+    for p in &unstable {
+        assert!(marked.contains(&format!("{p}?")), "{p} unmarked in\n{marked}");
+    }
+    assert_eq!(m.table1_marked(&Default::default()), m.table1());
+}
