@@ -657,7 +657,7 @@ impl Mlp {
             rm(&d3, n, q),
             rm(&self.w3, h, q).transpose(),
             1.0,
-            Par::Seq,
+            par(),
         );
         d2.iter_mut().zip(&fw.h2).for_each(|(d, a)| {
             if *a <= 0.0 {
@@ -678,7 +678,7 @@ impl Mlp {
             rm(&d2, n, h),
             rm(&self.w2, h, h).transpose(),
             1.0,
-            Par::Seq,
+            par(),
         );
         d1.iter_mut().zip(&fw.h1).for_each(|(d, a)| {
             if *a <= 0.0 {

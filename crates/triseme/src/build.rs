@@ -530,17 +530,26 @@ fn train_target(
                     alpha: t.alpha,
                     max_epochs: t.max_epochs,
                     seed,
+                    // 3× the default step and patience 2 (issue 17): the validation R² peaks
+                    // after 3–5 epochs instead of 5–9 and as high (docs/benchmarks.md).
+                    learning_rate: 3e-3,
+                    patience: 2,
                     ..triseme_window::MlpConfig::default()
                 },
             })
             .collect(),
     };
     progress.stage("target predictor", Some(kinds.len() as u64));
-    let mut trained = Vec::with_capacity(kinds.len());
-    for kind in kinds {
-        trained.push(window::train(&model, kind)?);
-        progress.advance(1);
-    }
+    // The ensemble's members are independent (each has its own seed): they train side by side,
+    // each in order on its own data, so the weights do not depend on the thread count.
+    let mut trained = kinds
+        .par_iter()
+        .map(|&kind| {
+            let member = window::train(&model, kind);
+            progress.advance(1);
+            member
+        })
+        .collect::<Result<Vec<_>, Error>>()?;
     report.target = Some(format!("{:?}", t.kind).to_lowercase());
     model.target = Some(if trained.len() == 1 {
         trained.pop().expect("one")
