@@ -1435,6 +1435,16 @@ pub fn write_list(path: &Path, names: &[String]) -> Result<()> {
     write_atomic(path, text.as_bytes())
 }
 
+/// Marks the end of the generated report in `docs/results.md`: what follows it is written by
+/// hand (or by other commands) and kept when the report is regenerated.
+pub const TAIL_MARKER: &str = "<!-- end of the generated report: what follows is kept -->";
+
+/// `report` followed by the marker and whatever followed the marker in `previous`.
+pub fn keep_tail(report: &str, previous: &str) -> String {
+    let tail = previous.find(TAIL_MARKER).map_or("\n", |i| &previous[i + TAIL_MARKER.len()..]);
+    format!("{}\n\n{TAIL_MARKER}{tail}", report.trim_end())
+}
+
 /// Entry point of `cargo xtask experiment`.
 pub fn run(mut args: Args) -> Result<ExitCode> {
     if args.flag("tune") {
@@ -1604,6 +1614,7 @@ pub fn run(mut args: Args) -> Result<ExitCode> {
         seed: opts.seed,
     };
     let md = render_markdown(&ctx, &analyses);
+    let md = keep_tail(&md, &std::fs::read_to_string(&opts.out).unwrap_or_default());
     write_atomic(&opts.out, md.as_bytes())?;
     write_atomic(&opts.svg, render_svg(&analyses, &sizes).as_bytes())?;
     for (k, a) in &analyses {
@@ -1818,6 +1829,15 @@ mod tests {
         // Each reduced size's models as hollow dots on the LVE panels: (2 + 4 + 8) × 5 series × 2.
         assert_eq!(svg.matches("stroke-opacity=\"0.6\"").count(), 14 * 5 * 2);
         assert!(!svg.contains("NaN") && !svg.contains("inf"));
+    }
+
+    #[test]
+    fn the_hand_written_tail_survives_a_regenerated_report() {
+        let first = keep_tail("# Report\nv1\n", "");
+        assert_eq!(first, format!("# Report\nv1\n\n{TAIL_MARKER}\n"));
+        let edited = format!("{first}\n## Mine\nkept\n");
+        let second = keep_tail("# Report\nv2\n", &edited);
+        assert_eq!(second, format!("# Report\nv2\n\n{TAIL_MARKER}\n\n## Mine\nkept\n"));
     }
 
     #[test]

@@ -183,19 +183,19 @@ impl SynthOptions {
 
 /// The hybrid synthesis's settings, chosen by `cargo xtask experiment tune` on two validation
 /// folds of the GRID dev data, never the test split (`docs/synthesis.md`): the paper's
-/// lattice's 16 best units per slot, 35 % units and 65 % the target trajectory, coefficients
-/// scaled by 1.06, 0.4 of the detail added back, bilabials pulled 70 % of the way to their
-/// closed shape.
+/// lattice's 16 best units per slot, 45 % units and 55 % the target trajectory, coefficients
+/// scaled by 1.12, 0.25 of the detail added back, bilabials pulled 70 % of the way to their
+/// closed shape (and [`SAME_QUARTET_COST`] 0.6).
 pub const DEFAULT_GUIDE: crate::guided::GuideOptions = crate::guided::GuideOptions {
     candidates: 200,
     target: 1.0,
     theta: 1.0,
     join: 0.2,
     average: DEFAULT_HYBRID_AVERAGE,
-    blend: 0.35,
-    gain: 1.06,
+    blend: 0.45,
+    gain: 1.12,
     guided: false,
-    detail: 0.4,
+    detail: 0.25,
     closure: 0.7,
 };
 
@@ -497,9 +497,11 @@ impl<'m> Synthesizer<'m> {
 /// Cost of showing another phoneme with the same quartet. The paper's cost is 0, and the
 /// substitution crate's default tie-breaker 0.1 keeps exact phonemes first among equals; but a
 /// learned table puts many phonemes on one quartet (GRID: ten on `0000`), and against a
-/// concatenation cost that spans 2 a 0.1 tie-breaker lets φ swap phonemes freely. Chosen on a
-/// validation split of GRID (docs/synthesis.md): 0.9, just below one digit.
-pub const SAME_QUARTET_COST: f64 = 0.9;
+/// concatenation cost that spans 2 a 0.1 tie-breaker lets φ swap phonemes freely. Chosen by
+/// `cargo xtask experiment tune` for the hybrid synthesis (docs/synthesis.md): 0.6 (0.9 before,
+/// chosen for the averaged synthesis with the 2-D scorer). It is the rule's, so it applies to
+/// every synthesis mode.
+pub const SAME_QUARTET_COST: f64 = 0.6;
 
 /// Default of [`SynthOptions::average`], chosen on a validation split of GRID
 /// (docs/synthesis.md).
