@@ -453,9 +453,14 @@ pub(crate) fn demo(out: &Path, corpus_dir: &Path, text: &str, bars: &Bars) -> Re
     }
     written.extend(crate::rig::demo_outputs(&model, &result.animation, &timed.alignment, out)?);
     let page = out.join("sentence.html");
-    let glb = std::fs::read(out.join("sentence.glb")).context("reading the demo's .glb")?;
-    triseme_view::write_page(&page, &glb, None, text)?;
-    written.push(("a page that plays it (open in a browser; works offline)".into(), page));
+    triseme_view::write_page_from_files_with(
+        &page,
+        &out.join("sentence.glb"),
+        None,
+        Some(&out.join("sentence.rhubarb.tsv")),
+        text,
+    )?;
+    written.push(("a page that plays it, with the Rhubarb mouth shape (works offline)".into(), page));
     let timing = out.join("sentence.TextGrid");
     triseme_formats::write_alignment_textgrid(
         &timing,

@@ -296,11 +296,14 @@ pub(crate) fn check(command: &Command) -> Result<()> {
             let folder = output.extension().is_none();
             not_an_input(output, folder, &inputs)
         }
-        Command::View { animation, audio, output, .. } => {
+        Command::View { animation, audio, cues, output, .. } => {
             plain_output(output, "the page")?;
             let mut inputs: Vec<(&str, &Path)> = vec![("animation", animation)];
             if let Some(a) = audio {
                 inputs.push(("audio", a));
+            }
+            if let Some(c) = cues {
+                inputs.push(("cues", c));
             }
             not_an_input(output, false, &inputs)
         }

@@ -125,6 +125,10 @@ enum Command {
         /// Audio to play with it (WAV).
         #[arg(long)]
         audio: Option<PathBuf>,
+        /// Rhubarb mouth cues of the same animation (TSV, as `synth --format rhubarb` writes):
+        /// the page shows the current mouth shape next to the face.
+        #[arg(long)]
+        cues: Option<PathBuf>,
         /// Output page.
         #[arg(short, long, default_value = "view.html")]
         output: PathBuf,
@@ -435,8 +439,14 @@ fn run(cli: Cli) -> Result<()> {
         Command::Eval(args) => commands::eval(args, &bars)?,
         Command::Embed(cmd) => commands::embed(cmd, &bars)?,
         Command::Retarget(args) => rig::retarget(args, &bars)?,
-        Command::View { animation, audio, output, title } => {
-            let info = triseme_view::write_page_from_files(&output, &animation, audio.as_deref(), &title)?;
+        Command::View { animation, audio, cues, output, title } => {
+            let info = triseme_view::write_page_from_files_with(
+                &output,
+                &animation,
+                audio.as_deref(),
+                cues.as_deref(),
+                &title,
+            )?;
             triseme::Progress::note(
                 &bars,
                 &format!("{}: {} bytes, works offline; open it in a browser", output.display(), info.bytes),

@@ -8,7 +8,8 @@
 // is drawn), `window.trisemeTime` (the time of the last drawn frame, seconds), `window.trisemeError`
 // (a message when the page cannot play), `window.triseme` ({ play, pause, seek, duration, ... }),
 // and the same facts on `<body>` as `data-ready`, `data-time`, `data-duration`, `data-playing`,
-// `data-error`.
+// `data-error`. With Rhubarb mouth cues (a `triseme-cues` JSON block), a panel beside the face
+// shows the mouth shape of the cue at the drawn time, and `<body>` carries it as `data-shape`.
 (() => {
   'use strict';
 
@@ -219,6 +220,7 @@
   function draw() {
     const t = now();
     pose(t);
+    showShape(t);
     renderer.render(scene, camera);
     window.trisemeTime = t;
     body.dataset.time = t.toFixed(3);
@@ -230,6 +232,88 @@
       body.dataset.ready = '1';
     }
     window.requestAnimationFrame(draw);
+  }
+
+  // ---- mouth shapes (Rhubarb cues) -------------------------------------------------------------
+  // Each shape as a simple drawing: the lips' half-width, the opening's half-width and height,
+  // which teeth show, and whether the tongue does. Meanings as in Rhubarb's README.
+  const SHAPES = {
+    A: { lips: 46, w: 0, h: 0, meaning: 'closed: P, B, M' },
+    B: { lips: 48, w: 35, h: 9, upper: true, lower: true, meaning: 'slightly open, clenched teeth: most consonants, EE' },
+    C: { lips: 48, w: 35, h: 20, upper: true, meaning: 'open: EH, AE' },
+    D: { lips: 51, w: 39, h: 34, upper: true, tongue: 'low', meaning: 'wide open: AA' },
+    E: { lips: 38, w: 23, h: 20, meaning: 'slightly rounded: AO, ER' },
+    F: { lips: 27, w: 9, h: 10, meaning: 'puckered: UW, OW, W' },
+    G: { lips: 46, w: 32, h: 10, upper: true, bite: true, meaning: 'teeth on the lower lip: F, V' },
+    H: { lips: 48, w: 32, h: 21, upper: true, tongue: 'high', meaning: 'tongue raised: L' },
+    X: { lips: 43, w: 0, h: 0, idle: true, meaning: 'rest (pauses)' },
+  };
+  const mouthPanel = $('mouth');
+  let cues = null; // [[start, letter], ...], starts ascending
+  let shownShape = null;
+
+  function mouthSvg(letter) {
+    const d = SHAPES[letter];
+    const cx = 60;
+    const cy = 40;
+    const lipH = 13 + d.h / 2;
+    let svg = '<svg viewBox="0 0 120 80" width="120" height="80" aria-hidden="true">';
+    svg += `<ellipse cx="${cx}" cy="${cy}" rx="${d.lips}" ry="${lipH}" fill="#b5525a" stroke="#7a2a32" stroke-width="1.5"/>`;
+    if (d.h === 0) {
+      const bow = d.idle ? 4 : 0.5;
+      svg += `<path d="M ${cx - d.lips + 3} ${cy} Q ${cx} ${cy + bow} ${cx + d.lips - 3} ${cy}" fill="none" stroke="#5b1a20" stroke-width="2.5" stroke-linecap="round"/>`;
+    } else {
+      svg += '<clipPath id="mouth-opening">';
+      svg += `<ellipse cx="${cx}" cy="${cy}" rx="${d.w}" ry="${d.h / 2}"/></clipPath>`;
+      svg += `<ellipse cx="${cx}" cy="${cy}" rx="${d.w}" ry="${d.h / 2}" fill="#3a0f14"/>`;
+      svg += '<g clip-path="url(#mouth-opening)">';
+      const top = cy - d.h / 2;
+      const bottom = cy + d.h / 2;
+      if (d.tongue === 'low') svg += `<ellipse cx="${cx}" cy="${bottom}" rx="${d.w * 0.7}" ry="${d.h * 0.3}" fill="#d0646c"/>`;
+      if (d.tongue === 'high') svg += `<ellipse cx="${cx}" cy="${top + 7}" rx="${d.w * 0.45}" ry="${d.h * 0.45}" fill="#d0646c"/>`;
+      const upper = d.bite ? d.h * 0.85 : d.lower ? d.h / 2 : Math.min(7, d.h / 3);
+      if (d.upper) svg += `<rect x="${cx - d.w}" y="${top}" width="${2 * d.w}" height="${upper}" fill="#f6f4ee"/>`;
+      if (d.lower) svg += `<rect x="${cx - d.w}" y="${cy}" width="${2 * d.w}" height="${d.h / 2}" fill="#ecebe4"/>`;
+      if (d.upper && d.lower) svg += `<line x1="${cx - d.w}" y1="${cy}" x2="${cx + d.w}" y2="${cy}" stroke="#9a9a92" stroke-width="1"/>`;
+      svg += '</g>';
+    }
+    return svg + '</svg>';
+  }
+
+  // The cue at time t: the last one starting at or before it (the first one before it).
+  function shapeAt(t) {
+    let lo = 0;
+    let hi = cues.length - 1;
+    while (lo < hi) {
+      const mid = (lo + hi + 1) >> 1;
+      if (cues[mid][0] <= t) lo = mid;
+      else hi = mid - 1;
+    }
+    return cues[lo][1];
+  }
+
+  function showShape(t) {
+    if (!cues) return;
+    const letter = shapeAt(t);
+    if (letter === shownShape) return;
+    shownShape = letter;
+    body.dataset.shape = letter;
+    mouthPanel.innerHTML =
+      mouthSvg(letter) +
+      `<div id="mouth-letter">${letter}</div><div id="mouth-meaning">${SHAPES[letter].meaning}</div>`;
+  }
+
+  if (mouthPanel) {
+    try {
+      cues = JSON.parse($('triseme-cues').textContent);
+      if (!Array.isArray(cues) || cues.length === 0 || !cues.every((c) => SHAPES[c[1]] && Number.isFinite(c[0]))) {
+        throw new Error('expected [[start, shape], ...] with Rhubarb shapes');
+      }
+    } catch (e) {
+      fail('the embedded mouth cues cannot be read: ' + e.message);
+      return;
+    }
+    mouthPanel.hidden = false;
   }
 
   // ---- controls --------------------------------------------------------------------------------

@@ -22,6 +22,14 @@ pub enum ViewError {
         /// What is wrong, with the byte offset and the offending value.
         detail: String,
     },
+    /// The mouth cues are not Rhubarb cues the page can show.
+    #[error("{origin}: not Rhubarb mouth cues: {detail}")]
+    Cues {
+        /// Where the cues came from (a path and line).
+        origin: String,
+        /// What is wrong, with the offending value.
+        detail: String,
+    },
     /// Reading an input or writing the page failed.
     #[error("{}: {source}", path.display())]
     Io {

@@ -15,6 +15,7 @@
 //! `window.trisemeTime`) are described in `docs/viewer.md`.
 
 mod base64;
+mod cues;
 mod error;
 mod glb;
 mod wav;
@@ -22,6 +23,7 @@ mod wav;
 use std::path::Path;
 
 pub use base64::encode as base64_encode;
+pub use cues::{MouthCue, SHAPES, parse_rhubarb_tsv};
 pub use error::ViewError;
 pub use glb::{GlbInfo, inspect_glb};
 pub use wav::{WavInfo, inspect_wav};
@@ -61,13 +63,30 @@ pub struct PageInfo {
     pub audio: Option<WavInfo>,
 }
 
+/// What a page shows besides the animation.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PageOptions<'a> {
+    /// WAV bytes to play as the page's clock.
+    pub audio_wav: Option<&'a [u8]>,
+    /// Rhubarb mouth cues of the same animation: the page then shows the current cue's mouth
+    /// shape (a drawing, its letter and meaning) next to the face.
+    pub cues: Option<&'a [MouthCue]>,
+    /// The title (HTML-escaped; empty gives [`DEFAULT_TITLE`]).
+    pub title: &'a str,
+}
+
 /// The HTML of the viewer page for the `.glb` bytes `glb`, with the WAV bytes `audio_wav`
 /// (optional) as its clock, titled `title` (HTML-escaped; empty gives [`DEFAULT_TITLE`]).
 ///
 /// Both inputs are checked first ([`inspect_glb`], [`inspect_wav`]). The result depends only
 /// on the arguments.
 pub fn page_html(glb: &[u8], audio_wav: Option<&[u8]>, title: &str) -> Result<String, ViewError> {
-    Ok(build_page(glb, audio_wav, title)?.0)
+    page_html_with(glb, &PageOptions { audio_wav, cues: None, title })
+}
+
+/// [`page_html`] with every option, mouth cues included.
+pub fn page_html_with(glb: &[u8], options: &PageOptions<'_>) -> Result<String, ViewError> {
+    Ok(build_page(glb, options)?.0)
 }
 
 /// Writes the viewer page (see [`page_html`]) to `path`, atomically: a failed write leaves
@@ -78,7 +97,12 @@ pub fn write_page(
     audio_wav: Option<&[u8]>,
     title: &str,
 ) -> Result<PageInfo, ViewError> {
-    let (html, info) = build_page(glb, audio_wav, title)?;
+    write_page_with(path, glb, &PageOptions { audio_wav, cues: None, title })
+}
+
+/// [`write_page`] with every option, mouth cues included.
+pub fn write_page_with(path: &Path, glb: &[u8], options: &PageOptions<'_>) -> Result<PageInfo, ViewError> {
+    let (html, info) = build_page(glb, options)?;
     triseme_formats::atomic::write_with(path, |w| w.write_all(html.as_bytes()))
         .map_err(|source| ViewError::Io { path: path.to_path_buf(), source })?;
     Ok(info)
@@ -92,6 +116,18 @@ pub fn write_page_from_files(
     audio_path: Option<&Path>,
     title: &str,
 ) -> Result<PageInfo, ViewError> {
+    write_page_from_files_with(out, glb_path, audio_path, None, title)
+}
+
+/// [`write_page_from_files`] with the Rhubarb mouth cues (TSV, [`parse_rhubarb_tsv`]) at
+/// `cues_path` shown next to the face.
+pub fn write_page_from_files_with(
+    out: &Path,
+    glb_path: &Path,
+    audio_path: Option<&Path>,
+    cues_path: Option<&Path>,
+    title: &str,
+) -> Result<PageInfo, ViewError> {
     let read = |p: &Path| std::fs::read(p).map_err(|source| ViewError::Io { path: p.to_path_buf(), source });
     let glb = read(glb_path)?;
     inspect_glb(&glb).map_err(|e| e.in_file(glb_path))?;
@@ -99,10 +135,20 @@ pub fn write_page_from_files(
     if let Some((p, bytes)) = &audio {
         inspect_wav(bytes).map_err(|e| e.in_file(p))?;
     }
-    write_page(out, &glb, audio.as_ref().map(|(_, b)| b.as_slice()), title)
+    let cues = match cues_path {
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .map_err(|source| ViewError::Io { path: p.to_path_buf(), source })?;
+            Some(parse_rhubarb_tsv(&text, &p.display().to_string())?)
+        }
+        None => None,
+    };
+    let audio_wav = audio.as_ref().map(|(_, b)| b.as_slice());
+    write_page_with(out, &glb, &PageOptions { audio_wav, cues: cues.as_deref(), title })
 }
 
-fn build_page(glb: &[u8], audio_wav: Option<&[u8]>, title: &str) -> Result<(String, PageInfo), ViewError> {
+fn build_page(glb: &[u8], options: &PageOptions<'_>) -> Result<(String, PageInfo), ViewError> {
+    let (audio_wav, title) = (options.audio_wav, options.title);
     let glb_info = inspect_glb(glb)?;
     let audio_info = audio_wav.map(inspect_wav).transpose()?;
     let title = if title.trim().is_empty() { DEFAULT_TITLE } else { title };
@@ -124,7 +170,14 @@ fn build_page(glb: &[u8], audio_wav: Option<&[u8]>, title: &str) -> Result<(Stri
     push_line(&mut html, &format!("<title>{title}</title>"));
     push_line(&mut html, &format!("<style>\n{VIEWER_CSS}</style>"));
     html.push_str("</head>\n<body>\n");
-    html.push_str("<div id=\"stage\"><canvas id=\"view\"></canvas><div id=\"message\" role=\"alert\" hidden></div></div>\n");
+    html.push_str(
+        "<div id=\"stage\"><canvas id=\"view\"></canvas><div id=\"message\" role=\"alert\" hidden></div>",
+    );
+    if options.cues.is_some() {
+        // Filled by viewer.js: the current cue's mouth drawing, letter and meaning.
+        html.push_str("<div id=\"mouth\" aria-live=\"polite\" hidden></div>");
+    }
+    html.push_str("</div>\n");
     html.push_str("<div id=\"bar\">\n");
     html.push_str("<button id=\"play\" type=\"button\" aria-pressed=\"false\">Play</button>\n");
     html.push_str(
@@ -137,6 +190,11 @@ fn build_page(glb: &[u8], audio_wav: Option<&[u8]>, title: &str) -> Result<(Stri
     push_data_block(&mut html, "triseme-glb", "model/gltf-binary", &glb64);
     if let Some(wav64) = &wav64 {
         push_data_block(&mut html, "triseme-wav", "audio/wav", wav64);
+    }
+    if let Some(cues) = options.cues {
+        html.push_str("<script type=\"application/json\" id=\"triseme-cues\">");
+        html.push_str(&cues::cues_json(cues));
+        html.push_str("</script>\n");
     }
     push_line(&mut html, &format!("<script>\n{THREE_BUNDLE}\n</script>"));
     push_line(&mut html, &format!("<script>\n{VIEWER_JS}</script>"));

@@ -107,3 +107,35 @@ fn retarget_drives_the_test_rig_from_a_synth_output_or_directly() {
     assert!(!o.status.success());
     assert!(stderr(&o).contains("overwrite the input rig"), "{}", stderr(&o));
 }
+
+#[test]
+fn view_shows_the_rhubarb_shape_of_a_synthesis_beside_the_face() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = |name: &str| dir.path().join(name).to_str().unwrap().to_owned();
+    let text = "bin blue at f two now";
+    for (out, extra) in [("x.glb", vec![]), ("x.tsv", vec!["--format", "rhubarb"])] {
+        let mut args = vec!["synth", model(), "--text", text];
+        let out = path(out);
+        args.extend(["-o", out.as_str()]);
+        args.extend(extra);
+        let o = triseme(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let (glb, tsv, page) = (path("x.glb"), path("x.tsv"), path("x.html"));
+    let o = triseme(&["view", &glb, "--cues", &tsv, "-o", &page]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let html = std::fs::read_to_string(&page).unwrap();
+    let cues = triseme_view::parse_rhubarb_tsv(&std::fs::read_to_string(&tsv).unwrap(), "x.tsv").unwrap();
+    // The page carries every cue; the speech has a closed mouth (the B of "bin" and "blue").
+    let block = html.split("id=\"triseme-cues\">").nth(1).unwrap().split("</script>").next().unwrap();
+    assert_eq!(block.matches("],[").count() + 1, cues.len());
+    assert!(cues.iter().any(|c| c.shape == 'A'), "{cues:?}");
+    assert!(html.contains("<div id=\"mouth\""));
+    // Cues that are not Rhubarb's name the file and line, and no page is written.
+    std::fs::write(&tsv, "0.00\tX\n0.50\tbanana\n").unwrap();
+    let bad = path("bad.html");
+    let o = triseme(&["view", &glb, "--cues", &tsv, "-o", &bad]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains(&format!("{tsv}:2: not Rhubarb mouth cues")), "{}", stderr(&o));
+    assert!(!std::path::Path::new(&bad).exists());
+}

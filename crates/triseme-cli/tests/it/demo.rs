@@ -94,6 +94,17 @@ fn the_demo_writes_what_the_readme_lists_and_the_same_bytes_twice() {
     }
     let html = String::from_utf8(got["sentence.html"].clone()).unwrap();
     assert!(html.starts_with("<!DOCTYPE html>") || html.starts_with("<!doctype html>"), "{}", &html[..40]);
+    // The page shows the Rhubarb mouth shape next to the face: it carries the cues written
+    // beside it, in the same order.
+    let tsv = String::from_utf8(got["sentence.rhubarb.tsv"].clone()).unwrap();
+    let cues = triseme_view::parse_rhubarb_tsv(&tsv, "sentence.rhubarb.tsv").unwrap();
+    assert!(html.contains("<div id=\"mouth\""), "no mouth panel");
+    let block = &html[html.find("id=\"triseme-cues\">").unwrap()..];
+    let first = format!("[[{},\"{}\"]", cues[0].start, cues[0].shape);
+    assert!(
+        block[block.find('>').unwrap() + 1..].starts_with(&first),
+        "cues block does not start with {first}"
+    );
 
     // Determinism: a second run writes the same bytes, file for file.
     let o = triseme(&["--quiet", "demo", "-o", b.to_str().unwrap()]);

@@ -277,6 +277,45 @@ fn a_bad_time_parameter_is_shown_as_an_error() {
     assert!(error.contains("t=soon"), "{state:?}");
 }
 
+#[test]
+#[ignore = "needs Chromium (chromium on PATH or TRISEME_CHROMIUM)"]
+fn the_mouth_panel_shows_the_cue_at_the_drawn_time() {
+    let exe = chromium_or_fail();
+    let cues = [
+        triseme_view::MouthCue { start: 0.0, shape: 'X' },
+        triseme_view::MouthCue { start: 0.3, shape: 'A' },
+        triseme_view::MouthCue { start: 0.9, shape: 'D' },
+        triseme_view::MouthCue { start: 2.5, shape: 'F' },
+    ];
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("cues.html");
+    let options = triseme_view::PageOptions { cues: Some(&cues), title: "cues", ..Default::default() };
+    triseme_view::write_page_with(&path, &mouth::mouth_glb(75), &options).unwrap();
+    let url = format!("file://{}", path.display());
+    // Before, at and between cue starts, and past the animation's end (the clock holds 3 s).
+    for (t, shape) in [("0.1", "X"), ("0.3", "A"), ("0.5", "A"), ("1.25", "D"), ("2.6", "F"), ("99", "F")] {
+        let state = body_state(&exe, &format!("{url}?t={t}"), &[]);
+        assert_eq!(attr(&state, "data-ready"), Some("1"), "t={t}: {state:?}");
+        assert_eq!(attr(&state, "data-shape"), Some(shape), "t={t}: {state:?}");
+    }
+    // The panel is drawn, and a closed mouth (A) and a wide open one (D) look different there:
+    // the panel sits in the view's top-right corner.
+    let closed = Shot::take(&exe, &format!("{url}?t=0.5"), 5000);
+    let open = Shot::take(&exe, &format!("{url}?t=1.25"), 5000);
+    let corner = |s: &Shot| -> Vec<[u8; 3]> {
+        (12..132)
+            .flat_map(|y| (WIDTH - 162..WIDTH - 12).map(move |x| (y, x)))
+            .map(|(y, x)| s.rgb[y * WIDTH + x])
+            .collect()
+    };
+    let (a, d) = (corner(&closed), corner(&open));
+    let panel = a.iter().filter(|p| differs(**p, BACKGROUND)).count() as f64 / a.len() as f64;
+    let changed = a.iter().zip(&d).filter(|(x, y)| differs(**x, **y)).count() as f64 / a.len() as f64;
+    println!("panel drawn {panel:.3}, A vs D changed {changed:.3}");
+    assert!(panel > 0.5, "no panel in the top-right corner: {panel}");
+    assert!(changed > 0.02, "shapes A and D look the same in the panel: {changed}");
+}
+
 /// `node` on PATH, if it has WebSocket (Node 22+, or Node 20.10+ with the flag).
 fn node() -> Option<PathBuf> {
     let path = std::env::var_os("PATH")?;

@@ -5,8 +5,8 @@ use std::sync::LazyLock;
 
 use proptest::prelude::*;
 use triseme_view::{
-    CONTENT_SECURITY_POLICY, DEFAULT_TITLE, THREE_BUNDLE, ViewError, base64_encode, page_html, write_page,
-    write_page_from_files,
+    CONTENT_SECURITY_POLICY, DEFAULT_TITLE, MouthCue, PageOptions, THREE_BUNDLE, ViewError, base64_encode,
+    page_html, page_html_with, write_page, write_page_from_files, write_page_from_files_with,
 };
 
 use crate::mouth;
@@ -173,6 +173,41 @@ fn pages_from_files_name_the_file_at_fault() {
     std::fs::write(&wav_path, &*WAV).unwrap();
     let info = write_page_from_files(&out, &glb_path, Some(&wav_path), "t").unwrap();
     assert_eq!(std::fs::read(&out).unwrap().len(), info.bytes);
+}
+
+#[test]
+fn mouth_cues_add_a_panel_and_their_data_block() {
+    let cues = [MouthCue { start: 0.0, shape: 'X' }, MouthCue { start: 0.25, shape: 'D' }];
+    let with = page_html_with(&GLB, &PageOptions { cues: Some(&cues), title: "t", ..PageOptions::default() })
+        .unwrap();
+    assert_eq!(data_block(&with, "triseme-cues"), Some("[[0,\"X\"],[0.25,\"D\"]]"));
+    assert!(with.contains("<div id=\"mouth\" aria-live=\"polite\" hidden></div>"));
+    // Without cues the page is what it always was.
+    let without = page_html(&GLB, None, "t").unwrap();
+    assert_eq!(page_html_with(&GLB, &PageOptions { title: "t", ..PageOptions::default() }).unwrap(), without);
+    assert!(!without.contains("id=\"mouth\"") && data_block(&without, "triseme-cues").is_none());
+}
+
+#[test]
+fn cues_from_a_file_name_the_file_and_line_at_fault() {
+    let dir = tempfile::tempdir().unwrap();
+    let (glb_path, cues_path, out) =
+        (dir.path().join("anim.glb"), dir.path().join("cues.tsv"), dir.path().join("page.html"));
+    std::fs::write(&glb_path, &*GLB).unwrap();
+    std::fs::write(&cues_path, "0.00\tX\n0.10\tZ\n").unwrap();
+    let e = write_page_from_files_with(&out, &glb_path, None, Some(&cues_path), "t").unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        format!(
+            "{}:2: not Rhubarb mouth cues: mouth shape \"Z\" is not one of Rhubarb's A, B, C, D, E, F, G, H, X",
+            cues_path.display()
+        )
+    );
+    assert!(!out.exists());
+    std::fs::write(&cues_path, "0.00\tX\n0.10\tA\n").unwrap();
+    write_page_from_files_with(&out, &glb_path, None, Some(&cues_path), "t").unwrap();
+    let html = std::fs::read_to_string(&out).unwrap();
+    assert_eq!(data_block(&html, "triseme-cues"), Some("[[0,\"X\"],[0.1,\"A\"]]"));
 }
 
 proptest! {
