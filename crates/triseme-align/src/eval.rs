@@ -118,3 +118,104 @@ fn lcs_pairs(r: &[(usize, PhoneSegment)], h: &[(usize, PhoneSegment)]) -> Vec<(u
     }
     pairs
 }
+
+/// The phone errors of a recognised phone sequence against a reference: the Levenshtein
+/// alignment of their speech (non-`SIL`) phone labels, by unit costs.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct PhoneErrors {
+    /// Reference phones replaced by another phone.
+    pub substitutions: usize,
+    /// Reference phones missing from the hypothesis.
+    pub deletions: usize,
+    /// Hypothesis phones with no reference phone.
+    pub insertions: usize,
+    /// Speech phones in the reference.
+    pub reference_phones: usize,
+}
+
+impl PhoneErrors {
+    /// Appends another count (e.g. the next utterance's).
+    pub fn extend(&mut self, other: PhoneErrors) {
+        self.substitutions += other.substitutions;
+        self.deletions += other.deletions;
+        self.insertions += other.insertions;
+        self.reference_phones += other.reference_phones;
+    }
+
+    /// The phone error rate, (substitutions + deletions + insertions) / reference phones (it can
+    /// exceed 1); `None` with no reference phone.
+    pub fn rate(&self) -> Option<f64> {
+        (self.reference_phones > 0).then(|| {
+            (self.substitutions + self.deletions + self.insertions) as f64 / self.reference_phones as f64
+        })
+    }
+}
+
+/// Counts the phone errors of `hypothesis` against `reference` (see [`PhoneErrors`]).
+pub fn phone_errors(reference: &Alignment, hypothesis: &Alignment) -> PhoneErrors {
+    let speech = |a: &Alignment| -> Vec<triseme_core::Phoneme> {
+        a.segments().iter().filter(|s| !s.phoneme.is_silence()).map(|s| s.phoneme).collect()
+    };
+    let (r, h) = (speech(reference), speech(hypothesis));
+    let (n, m) = (r.len(), h.len());
+    // cost[i][j]: edit distance of r[..i] and h[..j]; ties broken substitution, deletion,
+    // insertion, so the counts are deterministic.
+    let mut cost = vec![vec![0usize; m + 1]; n + 1];
+    for (i, row) in cost.iter_mut().enumerate() {
+        row[0] = i;
+    }
+    for (j, c) in cost[0].iter_mut().enumerate() {
+        *c = j;
+    }
+    for i in 1..=n {
+        for j in 1..=m {
+            let sub = cost[i - 1][j - 1] + usize::from(r[i - 1] != h[j - 1]);
+            cost[i][j] = sub.min(cost[i - 1][j] + 1).min(cost[i][j - 1] + 1);
+        }
+    }
+    let mut out = PhoneErrors { reference_phones: n, ..PhoneErrors::default() };
+    let (mut i, mut j) = (n, m);
+    while i > 0 || j > 0 {
+        if i > 0 && j > 0 && cost[i][j] == cost[i - 1][j - 1] + usize::from(r[i - 1] != h[j - 1]) {
+            out.substitutions += usize::from(r[i - 1] != h[j - 1]);
+            i -= 1;
+            j -= 1;
+        } else if i > 0 && cost[i][j] == cost[i - 1][j] + 1 {
+            out.deletions += 1;
+            i -= 1;
+        } else {
+            out.insertions += 1;
+            j -= 1;
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use triseme_core::Phoneme as P;
+
+    fn alignment(phones: &[P]) -> Alignment {
+        let segs = phones
+            .iter()
+            .enumerate()
+            .map(|(i, &phoneme)| PhoneSegment { phoneme, start: i as f64 * 0.1, end: (i + 1) as f64 * 0.1 })
+            .collect();
+        Alignment::new(segs).unwrap()
+    }
+
+    #[test]
+    fn phone_errors_count_each_kind_and_ignore_silence() {
+        let r = alignment(&[P::SIL, P::B, P::IH, P::N, P::SIL, P::B, P::L, P::UW]);
+        // IH → EH (sub), N dropped (del), an extra T (ins); the silences do not count.
+        let h = alignment(&[P::B, P::EH, P::SIL, P::SIL, P::B, P::L, P::UW, P::T]);
+        let e = phone_errors(&r, &h);
+        assert_eq!(e, PhoneErrors { substitutions: 1, deletions: 1, insertions: 1, reference_phones: 6 });
+        assert_eq!(e.rate(), Some(0.5));
+        assert_eq!(phone_errors(&r, &r).rate(), Some(0.0));
+        let silence = alignment(&[P::SIL]);
+        assert_eq!(phone_errors(&silence, &r).rate(), None);
+        assert_eq!(phone_errors(&r, &silence).deletions, 6);
+    }
+}

@@ -30,6 +30,7 @@
 mod error;
 mod eval;
 mod even;
+mod recognizer;
 mod resample;
 #[cfg(feature = "pocketsphinx")]
 mod sphinx;
@@ -37,12 +38,16 @@ mod transcript;
 mod wav;
 
 pub use error::AlignError;
-pub use eval::{BoundaryComparison, compare_boundaries};
+pub use eval::{BoundaryComparison, PhoneErrors, compare_boundaries, phone_errors};
 pub use even::{EVEN_FRAME_STEP, EvenAligner};
+pub use recognizer::Recognizer;
 pub use resample::{TABLE_RESOLUTION, ZERO_CROSSINGS, cutoff_hz, output_len, resample};
 #[cfg(feature = "pocketsphinx")]
 pub use sphinx::{
-    DEFAULT_DICT, DEFAULT_MODEL_DIR, FRAME_RATE, MIN_PHONE_SECONDS, PocketSphinxAligner, model_phone,
+    DEFAULT_DICT, DEFAULT_LAG_FRAMES, DEFAULT_MODEL_DIR, DEFAULT_PHONE_LM, DEFAULT_WORD_LM, FRAME_RATE,
+    HARD_UTTERANCE_SECONDS, MAX_TRANSCRIPT_SECONDS, MIN_PHONE_SECONDS, PocketSphinxAligner,
+    PocketSphinxRecognizer, Recognized, RecognizerStream, SOFT_UTTERANCE_SECONDS, StreamOptions, StreamPhone,
+    model_phone,
 };
 pub use transcript::{
     AlignedUtterance, Pronouncer, PronunciationMap, TranscriptWord, lookup_transcript, split_transcript,

@@ -14,6 +14,7 @@
 
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::ptr::NonNull;
+use std::sync::{Mutex, MutexGuard};
 
 // Linked for its build script only (pkg-config → -lpocketsphinx -lsphinxbase).
 use pocketsphinx_sys as _;
@@ -57,6 +58,17 @@ unsafe extern "C" {
     fn ps_seg_next(seg: *mut PsSeg) -> *mut PsSeg;
     fn ps_seg_word(seg: *mut PsSeg) -> *const c_char;
     fn ps_seg_frames(seg: *mut PsSeg, out_sf: *mut c_int, out_ef: *mut c_int);
+    fn ps_get_n_frames(ps: *mut PsDecoder) -> c_int;
+}
+
+/// Serialises every call into the library: sphinxbase's log file is process-wide (`ps_init`
+/// with `-logfn` closes the previous one), so no call may log while another opens a decoder.
+static LIBRARY: Mutex<()> = Mutex::new(());
+
+/// Takes [`LIBRARY`]; a panic while it was held leaves nothing half-done that a later call
+/// depends on, so poisoning is ignored.
+fn library() -> MutexGuard<'static, ()> {
+    LIBRARY.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
 }
 
 /// Why a decoder call failed.
@@ -91,6 +103,7 @@ impl Decoder {
             .collect::<Result<_, _>>()?;
         let mut argv: Vec<*mut c_char> = c_args.iter().map(|a| a.as_ptr().cast_mut()).collect();
         let argc = i32::try_from(argv.len()).map_err(|_| Failure::Options)?;
+        let _library = library();
         // SAFETY: `ps_args()` is a static table; `argv` holds `argc` valid NUL-terminated
         // strings that outlive the call (sphinxbase only reads them).
         let config = unsafe { cmd_ln_parse_r(std::ptr::null_mut(), ps_args(), argc, argv.as_mut_ptr(), 1) };
@@ -108,24 +121,86 @@ impl Decoder {
     /// Decodes `pcm` (16-bit samples at the configured rate) as one utterance and returns the
     /// best path's segments, or `Ok(None)` when the search found no hypothesis.
     pub(super) fn decode(&mut self, pcm: &[i16]) -> Result<Option<Vec<Segment>>, Failure> {
-        let ps = self.ps.as_ptr();
-        // SAFETY: `ps` is a live decoder owned by `self`; `pcm` is valid for `pcm.len()` reads.
+        self.start()?;
+        self.process(pcm, true)?;
+        self.end()?;
+        if self.hypothesis().is_none() {
+            return Ok(None);
+        }
+        Ok(self.best_path())
+    }
+
+    /// Starts an utterance (`ps_start_utt`).
+    pub(super) fn start(&mut self) -> Result<(), Failure> {
+        let _library = library();
+        // SAFETY: `ps` is a live decoder owned by `self`.
+        if unsafe { ps_start_utt(self.ps.as_ptr()) } < 0 {
+            return Err(Failure::Utterance("ps_start_utt failed"));
+        }
+        Ok(())
+    }
+
+    /// Feeds samples to the utterance in progress. `full_utt` says `pcm` is the whole
+    /// utterance (batch cepstral mean normalisation); otherwise the samples are a block of a
+    /// stream and the normalisation uses a running estimate (sphinxbase switches to `prior`).
+    pub(super) fn process(&mut self, pcm: &[i16], full_utt: bool) -> Result<(), Failure> {
+        let _library = library();
+        // SAFETY: `ps` is a live decoder owned by `self`; `pcm` is valid for `pcm.len()` reads
+        // and the library copies what it keeps.
+        let r =
+            unsafe { ps_process_raw(self.ps.as_ptr(), pcm.as_ptr(), pcm.len(), 0, c_int::from(full_utt)) };
+        if r < 0 {
+            return Err(Failure::Utterance("processing the audio failed"));
+        }
+        Ok(())
+    }
+
+    /// Ends the utterance in progress (`ps_end_utt`): the search is finalised.
+    pub(super) fn end(&mut self) -> Result<(), Failure> {
+        let _library = library();
+        // SAFETY: `ps` is a live decoder owned by `self`.
+        if unsafe { ps_end_utt(self.ps.as_ptr()) } < 0 {
+            return Err(Failure::Utterance("ps_end_utt failed"));
+        }
+        Ok(())
+    }
+
+    /// Frames searched so far in this utterance (`ps_get_n_frames`).
+    pub(super) fn frames(&mut self) -> i32 {
+        let _library = library();
+        // SAFETY: `ps` is a live decoder owned by `self`; the call only reads a counter.
+        unsafe { ps_get_n_frames(self.ps.as_ptr()) }
+    }
+
+    /// The best hypothesis as text (`ps_get_hyp`): the recognised words separated by spaces,
+    /// `None` when there is none. During an utterance it is the partial hypothesis.
+    pub(super) fn hypothesis(&mut self) -> Option<String> {
+        let mut score = 0i32;
+        let _library = library();
+        // SAFETY: `ps` is a live decoder owned by `self`; the returned string is owned by the
+        // decoder and valid until the next decoder call, so it is copied at once.
         unsafe {
-            if ps_start_utt(ps) < 0 {
-                return Err(Failure::Utterance("ps_start_utt failed"));
-            }
-            if ps_process_raw(ps, pcm.as_ptr(), pcm.len(), 0, 1) < 0 {
-                return Err(Failure::Utterance("processing the audio failed"));
-            }
-            if ps_end_utt(ps) < 0 {
-                return Err(Failure::Utterance("ps_end_utt failed"));
-            }
-            let mut score = 0i32;
-            if ps_get_hyp(ps, &mut score).is_null() {
-                return Ok(None);
+            let hyp = ps_get_hyp(self.ps.as_ptr(), &mut score);
+            if hyp.is_null() { None } else { Some(CStr::from_ptr(hyp).to_string_lossy().into_owned()) }
+        }
+    }
+
+    /// The segments of the best path (`ps_seg_iter`): of the finished utterance after
+    /// [`Decoder::end`], or during one the back-trace from the best unit that has ended by the
+    /// latest searched frame (a partial result that later frames may revise). `None` when the
+    /// search has no hypothesis (yet).
+    pub(super) fn best_path(&mut self) -> Option<Vec<Segment>> {
+        let ps = self.ps.as_ptr();
+        let _library = library();
+        // SAFETY: `ps` is a live decoder owned by `self`. The iterator is walked to its end, and
+        // `ps_seg_next` frees it and returns NULL after the last segment, so none is leaked or
+        // used after it is freed; each word string is copied before the iterator moves on.
+        unsafe {
+            let mut seg = ps_seg_iter(ps);
+            if seg.is_null() {
+                return None;
             }
             let mut out = Vec::new();
-            let mut seg = ps_seg_iter(ps);
             while !seg.is_null() {
                 let word = ps_seg_word(seg);
                 let word = if word.is_null() {
@@ -136,16 +211,21 @@ impl Decoder {
                 let (mut first, mut last) = (0 as c_int, 0 as c_int);
                 ps_seg_frames(seg, &mut first, &mut last);
                 out.push((word, first, last));
-                // Frees the iterator and returns NULL after the last segment.
                 seg = ps_seg_next(seg);
             }
-            Ok(Some(out))
+            Some(out)
         }
     }
 }
 
+// SAFETY: a PocketSphinx decoder has no thread affinity (no thread-local state); `Decoder` owns
+// it exclusively and every call takes `&mut self`, so moving it to another thread cannot race.
+// The library's one process-wide state, the log file, is guarded by [`LIBRARY`].
+unsafe impl Send for Decoder {}
+
 impl Drop for Decoder {
     fn drop(&mut self) {
+        let _library = library();
         // SAFETY: the decoder is freed exactly once; no segment iterator outlives `decode`.
         unsafe { ps_free(self.ps.as_ptr()) };
     }

@@ -27,11 +27,11 @@
 //! | `-logfn` | a file in the call's temporary directory | the decoder's log; its tail is quoted in errors |
 //!
 //! The audio is processed as one utterance (`full_utt`), so cepstral mean normalisation uses
-//! the whole clip. One process-wide lock serialises decoding: PocketSphinx's log file is global.
+//! the whole clip. One process-wide lock serialises every call into the library (in `ffi`):
+//! PocketSphinx's log file is global.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
 
 use triseme_core::{Aligner, Alignment, AudioClip, PhoneSegment, Phoneme};
 
@@ -41,6 +41,14 @@ use crate::transcript::{
 use crate::{AlignError, CLIP_ORIGIN, TARGET_SAMPLE_RATE, prepare_clip};
 
 mod ffi;
+mod recognize;
+mod stream;
+
+pub use recognize::{DEFAULT_WORD_LM, PocketSphinxRecognizer, Recognized};
+pub use stream::{
+    DEFAULT_LAG_FRAMES, DEFAULT_PHONE_LM, HARD_UTTERANCE_SECONDS, MAX_TRANSCRIPT_SECONDS, RecognizerStream,
+    SOFT_UTTERANCE_SECONDS, StreamOptions, StreamPhone,
+};
 
 /// Where Debian's `pocketsphinx-en-us` installs the acoustic model.
 pub const DEFAULT_MODEL_DIR: &str = "/usr/share/pocketsphinx/model/en-us/en-us";
@@ -54,8 +62,6 @@ pub const MIN_PHONE_SECONDS: f64 = 0.030;
 
 /// Files the acoustic model directory must hold.
 const MODEL_FILES: &[&str] = &["mdef", "means", "variances", "transition_matrices", "feat.params"];
-
-static DECODER_LOCK: Mutex<()> = Mutex::new(());
 
 /// The PocketSphinx phone a phoneme is aligned as, or `None` when it has no acoustic model
 /// of its own and is left out (`Q`, the glottal stop). The 39 CMUdict phones are themselves;
@@ -110,17 +116,7 @@ impl PocketSphinxAligner {
         pronouncer: impl Pronouncer + 'static,
         model_dir: &Path,
     ) -> Result<PocketSphinxAligner, AlignError> {
-        let missing: Vec<&str> =
-            MODEL_FILES.iter().copied().filter(|f| !model_dir.join(f).is_file()).collect();
-        if !missing.is_empty() {
-            return Err(AlignError::Model {
-                path: model_dir.display().to_string(),
-                detail: format!(
-                    "missing {} (install Debian's pocketsphinx-en-us, or give the directory of a PocketSphinx acoustic model)",
-                    missing.join(", ")
-                ),
-            });
-        }
+        check_model_dir(model_dir)?;
         Ok(PocketSphinxAligner {
             pronouncer: Box::new(pronouncer),
             model_dir: model_dir.to_path_buf(),
@@ -159,11 +155,7 @@ impl PocketSphinxAligner {
                 needed,
             });
         }
-        let pcm: Vec<i16> = clip
-            .samples
-            .iter()
-            .map(|&s| (f64::from(s) * 32767.0).round().clamp(-32768.0, 32767.0) as i16)
-            .collect();
+        let pcm = to_pcm(&clip.samples);
         let segments = self.decode(&plan, &pcm)?;
         let mut phones = Vec::with_capacity(segments.len());
         for (name, first, last) in segments {
@@ -182,10 +174,7 @@ impl PocketSphinxAligner {
     /// Runs the decoder; returns `(word name, first frame, last frame)` of every segment with
     /// at least one frame.
     fn decode(&self, plan: &Plan, pcm: &[i16]) -> Result<Vec<(String, i32, i32)>, AlignError> {
-        let _guard = DECODER_LOCK.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
-        let dir = tempfile::Builder::new().prefix("triseme-align-").tempdir().map_err(|source| {
-            AlignError::Io { origin: std::env::temp_dir().display().to_string(), source }
-        })?;
+        let dir = temp_dir()?;
         let dict = dir.path().join("phones.dict");
         let jsgf = dir.path().join("utterance.jsgf");
         let log = dir.path().join("pocketsphinx.log");
@@ -194,42 +183,10 @@ impl PocketSphinxAligner {
                 .map_err(|source| AlignError::Io { origin: path.display().to_string(), source })?;
         }
         let model = self.model_dir.display().to_string();
-        let (dict_s, jsgf_s, log_s) =
-            (dict.display().to_string(), jsgf.display().to_string(), log.display().to_string());
-        let mut options: Vec<(String, String)> = [
-            ("-hmm", model.as_str()),
-            ("-dict", &dict_s),
-            ("-jsgf", &jsgf_s),
-            ("-remove_silence", "no"),
-            ("-samprate", "16000"),
-            ("-frate", "100"),
-            ("-fsgusefiller", "no"),
-            ("-bestpath", "no"),
-            ("-beam", "1e-80"),
-            ("-pbeam", "1e-80"),
-            ("-wbeam", "1e-80"),
-            ("-logfn", &log_s),
-        ]
-        .iter()
-        .map(|(k, v)| ((*k).to_owned(), (*v).to_owned()))
-        .collect();
-        for pair in self.extra_args.chunks(2) {
-            let value = pair.get(1).cloned().unwrap_or_default();
-            match options.iter_mut().find(|(k, _)| *k == pair[0]) {
-                Some(slot) => slot.1 = value,
-                None => options.push((pair[0].clone(), value)),
-            }
-        }
-        let mut args = vec!["triseme-align".to_owned()];
-        args.extend(options.into_iter().flat_map(|(k, v)| [k, v]));
-        if let Some(bad) = args.iter().find(|a| a.contains('\0')) {
-            return Err(AlignError::Decoder { detail: format!("option {bad:?} contains a NUL byte") });
-        }
+        let (dict_s, jsgf_s) = (dict.display().to_string(), jsgf.display().to_string());
+        let options = alignment_options(&model, &dict_s, &jsgf_s);
         let failure = |what: &str| AlignError::Decoder { detail: format!("{what}{}", log_tail(&log)) };
-        let mut decoder = ffi::Decoder::new(&args).map_err(|f| match f {
-            ffi::Failure::Options => failure("the options were refused"),
-            _ => failure("the decoder could not be initialised (model, dictionary or grammar rejected)"),
-        })?;
+        let mut decoder = open_decoder(options, &self.extra_args, &log)?;
         let segments = decoder.decode(pcm).map_err(|f| match f {
             ffi::Failure::Utterance(what) => failure(what),
             _ => failure("decoding failed"),
@@ -307,6 +264,16 @@ impl Plan {
         Ok(Plan { dictionary, grammar, names, min_phones })
     }
 
+    /// `(word index, phone index)` of a dictionary word written by [`Plan::new`].
+    fn place(&self, name: &str) -> Option<(usize, usize)> {
+        let rest = name.strip_prefix('w')?;
+        let (w, rest) = rest.split_once('a')?;
+        let (a, k) = rest.split_once('p')?;
+        let (w, a, k): (usize, usize, usize) = (w.parse().ok()?, a.parse().ok()?, k.parse().ok()?);
+        self.names.get(w)?.get(a)?.get(k)?;
+        Some((w, k))
+    }
+
     /// `(word index, phoneme)` of a dictionary word written by [`Plan::new`].
     fn lookup(&self, name: &str) -> Option<(usize, Phoneme)> {
         let rest = name.strip_prefix('w')?;
@@ -316,6 +283,85 @@ impl Plan {
         let phoneme = *self.names.get(w)?.get(a)?.get(k)?;
         Some((w, phoneme))
     }
+}
+
+/// The decoder options of forced alignment (the table in the module docs), less `-logfn`.
+fn alignment_options<'a>(model: &'a str, dict: &'a str, jsgf: &'a str) -> Vec<(&'static str, &'a str)> {
+    vec![
+        ("-hmm", model),
+        ("-dict", dict),
+        ("-jsgf", jsgf),
+        ("-remove_silence", "no"),
+        ("-samprate", "16000"),
+        ("-frate", "100"),
+        ("-fsgusefiller", "no"),
+        ("-bestpath", "no"),
+        ("-beam", "1e-80"),
+        ("-pbeam", "1e-80"),
+        ("-wbeam", "1e-80"),
+    ]
+}
+
+/// Opens a decoder with `options`, then `extra` name/value pairs (a name already set gets the
+/// new value, others are added), logging to `log`.
+fn open_decoder(
+    options: Vec<(&str, &str)>,
+    extra: &[String],
+    log: &Path,
+) -> Result<ffi::Decoder, AlignError> {
+    let log_s = log.display().to_string();
+    let mut options: Vec<(String, String)> =
+        options.into_iter().map(|(k, v)| (k.to_owned(), v.to_owned())).collect();
+    options.push(("-logfn".to_owned(), log_s));
+    for pair in extra.chunks(2) {
+        let value = pair.get(1).cloned().unwrap_or_default();
+        match options.iter_mut().find(|(k, _)| *k == pair[0]) {
+            Some(slot) => slot.1 = value,
+            None => options.push((pair[0].clone(), value)),
+        }
+    }
+    let mut args = vec!["triseme-align".to_owned()];
+    args.extend(options.into_iter().flat_map(|(k, v)| [k, v]));
+    if let Some(bad) = args.iter().find(|a| a.contains('\0')) {
+        return Err(AlignError::Decoder { detail: format!("option {bad:?} contains a NUL byte") });
+    }
+    ffi::Decoder::new(&args).map_err(|f| {
+        let what = match f {
+            ffi::Failure::Options => "the options were refused",
+            _ => {
+                "the decoder could not be initialised (model, dictionary, grammar or language model rejected)"
+            }
+        };
+        AlignError::Decoder { detail: format!("{what}{}", log_tail(log)) }
+    })
+}
+
+/// The decoder's temporary directory (dictionary, grammar, log).
+fn temp_dir() -> Result<tempfile::TempDir, AlignError> {
+    tempfile::Builder::new()
+        .prefix("triseme-align-")
+        .tempdir()
+        .map_err(|source| AlignError::Io { origin: std::env::temp_dir().display().to_string(), source })
+}
+
+/// Checks that `model_dir` holds a PocketSphinx acoustic model.
+fn check_model_dir(model_dir: &Path) -> Result<(), AlignError> {
+    let missing: Vec<&str> = MODEL_FILES.iter().copied().filter(|f| !model_dir.join(f).is_file()).collect();
+    if missing.is_empty() {
+        return Ok(());
+    }
+    Err(AlignError::Model {
+        path: model_dir.display().to_string(),
+        detail: format!(
+            "missing {} (install Debian's pocketsphinx-en-us, or give the directory of a PocketSphinx acoustic model)",
+            missing.join(", ")
+        ),
+    })
+}
+
+/// 16-bit PCM of a prepared clip (samples in [-1, 1]).
+fn to_pcm(samples: &[f32]) -> Vec<i16> {
+    samples.iter().map(|&s| (f64::from(s) * 32767.0).round().clamp(-32768.0, 32767.0) as i16).collect()
 }
 
 /// The last lines of the decoder's log, for error messages.

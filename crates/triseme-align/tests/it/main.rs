@@ -7,6 +7,8 @@ mod measure;
 mod resample;
 #[cfg(feature = "pocketsphinx")]
 mod sphinx;
+#[cfg(feature = "pocketsphinx")]
+mod stream;
 mod support;
 mod transcript;
 mod wav;
