@@ -65,7 +65,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let recognizer = match mode.as_str() {
         "phones" | "words" => Some(
             PocketSphinxRecognizer::new(mode.parse::<Recognizer>()?, dict.clone())?
-                .with_extra_args(extra.clone()),
+                .with_extra_args(extra.clone())?,
         ),
         "stream-transcript" | "stream-phones" => None,
         other => return Err(format!("unknown mode {other:?}").into()),

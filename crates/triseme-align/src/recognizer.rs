@@ -14,7 +14,7 @@ pub enum Recognizer {
 
 impl Recognizer {
     /// The method `triseme align` and `triseme synth --audio` use without a transcript.
-    pub const DEFAULT: Recognizer = Recognizer::Words;
+    pub const DEFAULT: Recognizer = Recognizer::Phones;
 
     /// `phones` or `words`.
     pub fn name(self) -> &'static str {

@@ -23,6 +23,7 @@ pub(crate) fn synth(args: SynthArgs, bars: &Bars) -> Result<()> {
         text: args.text.as_deref(),
         audio: args.audio.as_deref(),
         transcript: args.transcript.as_deref(),
+        recognizer: args.recognizer,
         rate: args.rate,
         guess_unknown: args.guess_unknown,
         read: Some(args.read.options(&config.corpus.phone_tier)),
@@ -138,11 +139,46 @@ pub(crate) fn target_phones(
             bars.note("this build has no PocketSphinx: the phones are spread evenly over the speech (build with --features pocketsphinx for forced alignment)");
         }
         (aligned.alignment, Some(aligned.words))
+    } else if let Some(audio) = source.audio {
+        let r = triseme::audio::recognize_file(audio, source.recognizer)?;
+        bars.note(&recognized_note(audio, source.recognizer, &r));
+        (r.alignment, r.words)
     } else {
-        anyhow::bail!(
-            "synth needs one of --alignment, --text, --audio (with --transcript): the timing to animate"
-        );
+        anyhow::bail!("synth needs one of --alignment, --text, --audio: the timing to animate");
     })
+}
+
+/// What `--audio` without `--transcript` recognised, for the log.
+fn recognized_note(
+    audio: &std::path::Path,
+    method: triseme::audio::Recognizer,
+    r: &triseme::audio::Recognition,
+) -> String {
+    let speech = r.alignment.segments().iter().filter(|s| !s.phoneme.is_silence()).count();
+    match &r.transcript {
+        Some(t) => {
+            format!("{}: no transcript, recognised ({method}): \"{t}\", {speech} phones", audio.display())
+        }
+        None => format!("{}: no transcript, recognised ({method}): {speech} phones", audio.display()),
+    }
+}
+
+/// `triseme align WAV` without a transcript: recognises the phones and writes a TextGrid.
+pub(crate) fn recognize(
+    audio: &std::path::Path,
+    method: triseme::audio::Recognizer,
+    output: &std::path::Path,
+    bars: &Bars,
+) -> Result<()> {
+    let r = triseme::audio::recognize_file(audio, method)?;
+    triseme_formats::write_alignment_textgrid(
+        output,
+        &r.alignment,
+        r.words.as_deref(),
+        triseme_formats::TextGridFormat::Long,
+    )?;
+    bars.note(&format!("{}; wrote {}", recognized_note(audio, method, &r), output.display()));
+    Ok(())
 }
 
 /// Writes an animation by the output's extension.

@@ -124,13 +124,18 @@ enum Command {
         #[arg(long, default_value = "triseme")]
         title: String,
     },
-    /// Force-align a transcript to a WAV file and write a TextGrid (tiers words, phones).
+    /// Force-align a transcript to a WAV file and write a TextGrid (tiers words, phones); without
+    /// --transcript, recognise the phones (needs the pocketsphinx feature).
     Align {
         /// The audio (any sample rate and channel count).
         audio: PathBuf,
-        /// The words spoken.
+        /// The words spoken (without it, the phones are recognised from the audio alone).
         #[arg(long)]
-        transcript: String,
+        transcript: Option<String>,
+        /// Without --transcript: words (word recognition, then forced alignment of the words) or
+        /// phones (phone decoding with the phone language model); see docs/align.md.
+        #[arg(long, default_value_t = triseme::audio::Recognizer::DEFAULT, conflicts_with = "transcript")]
+        recognizer: triseme::audio::Recognizer,
         /// Output TextGrid.
         #[arg(short, long)]
         output: PathBuf,
@@ -190,12 +195,17 @@ struct SynthArgs {
     /// Synthesise this text: words through the CMU dictionary, durations from the model.
     #[arg(long, conflicts_with = "audio")]
     text: Option<String>,
-    /// Synthesise this audio (WAV): the transcript is force-aligned to it.
-    #[arg(long, requires = "transcript")]
+    /// Synthesise this audio (WAV): the transcript is force-aligned to it, or without
+    /// --transcript the phones are recognised from it (needs the pocketsphinx feature).
+    #[arg(long)]
     audio: Option<PathBuf>,
     /// The words spoken in --audio.
-    #[arg(long)]
+    #[arg(long, requires = "audio")]
     transcript: Option<String>,
+    /// For --audio without --transcript: words (word recognition, then forced alignment) or
+    /// phones (phone decoding); see docs/align.md.
+    #[arg(long, default_value_t = triseme::audio::Recognizer::DEFAULT, conflicts_with = "transcript")]
+    recognizer: triseme::audio::Recognizer,
     /// Speaking rate for --text (2 = twice as fast).
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     rate: f64,
@@ -469,7 +479,10 @@ fn run(cli: Cli) -> Result<()> {
             )?;
             triseme::Progress::note(&bars, &format!("{}: {} frames", output.display(), anim.frames()));
         }
-        Command::Align { audio, transcript, output } => {
+        Command::Align { audio, transcript, recognizer, output } => {
+            let Some(transcript) = transcript else {
+                return commands::recognize(&audio, recognizer, &output, &bars);
+            };
             let aligned = triseme::audio::align_file(&audio, &transcript)?;
             triseme_formats::write_alignment_textgrid(
                 &output,

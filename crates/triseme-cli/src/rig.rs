@@ -17,6 +17,8 @@ pub(crate) struct TimingSource<'a> {
     pub text: Option<&'a str>,
     pub audio: Option<&'a Path>,
     pub transcript: Option<&'a str>,
+    /// How `audio` without `transcript` is recognised.
+    pub recognizer: triseme::audio::Recognizer,
     pub rate: f64,
     pub guess_unknown: bool,
     /// How to read the alignment (`--tier`, `--speaker`, `--labels`, `--utterance`); `None`:
@@ -128,6 +130,7 @@ pub(crate) fn retarget(args: RetargetArgs, bars: &Bars) -> Result<()> {
             text: args.text.as_deref(),
             audio: args.audio.as_deref(),
             transcript: args.transcript.as_deref(),
+            recognizer: triseme::audio::Recognizer::DEFAULT,
             rate: 1.0,
             guess_unknown: true,
             read: None,

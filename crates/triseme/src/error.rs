@@ -64,6 +64,10 @@ pub enum Error {
     /// Character output (mouth cues, blendshapes, rig retargeting) failed.
     #[error("character output: {0}")]
     Rig(triseme_rig::RigError),
+    /// This build lacks a cargo feature the request needs (the message says which, and what
+    /// to install).
+    #[error("{0}")]
+    Unavailable(String),
 }
 
 macro_rules! from_stage {

@@ -10,7 +10,8 @@
 //! `docs/align.md` measures both on the GRID WAVs (phone error rate, boundary accuracy, and the
 //! animation's error); [`Recognizer::DEFAULT`] is the better one there.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 use triseme_core::{Alignment, AudioClip, WordSegment};
 
@@ -37,7 +38,8 @@ pub struct Recognized {
     pub transcript: Option<String>,
 }
 
-/// A recogniser of phones from audio alone (see the module docs).
+/// A recogniser of phones from audio alone (see the module docs). It loads its models once and
+/// decodes one clip at a time (calls from several threads wait for each other).
 pub struct PocketSphinxRecognizer {
     method: Recognizer,
     model_dir: PathBuf,
@@ -46,6 +48,10 @@ pub struct PocketSphinxRecognizer {
     dict: PathBuf,
     aligner: Option<PocketSphinxAligner>,
     extra_args: Vec<String>,
+    decoder: Mutex<ffi::Decoder>,
+    log: PathBuf,
+    // Holds the decoder's log for its lifetime.
+    _dir: tempfile::TempDir,
 }
 
 impl std::fmt::Debug for PocketSphinxRecognizer {
@@ -90,6 +96,29 @@ impl PocketSphinxRecognizer {
                 Some(PocketSphinxAligner::with_model_dir(pronouncer, &model_dir)?)
             }
         };
+        PocketSphinxRecognizer::open(method, model_dir, phone_lm, word_lm, dict, aligner, Vec::new())
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn open(
+        method: Recognizer,
+        model_dir: PathBuf,
+        phone_lm: PathBuf,
+        word_lm: PathBuf,
+        dict: PathBuf,
+        aligner: Option<PocketSphinxAligner>,
+        extra_args: Vec<String>,
+    ) -> Result<PocketSphinxRecognizer, AlignError> {
+        let dir = temp_dir()?;
+        let log = dir.path().join("pocketsphinx.log");
+        let model = model_dir.display().to_string();
+        let (phone_s, word_s, dict_s) =
+            (phone_lm.display().to_string(), word_lm.display().to_string(), dict.display().to_string());
+        let options = match method {
+            Recognizer::Phones => phone_options(&model, &phone_s),
+            Recognizer::Words => word_options(&model, &word_s, &dict_s),
+        };
+        let decoder = Mutex::new(open_decoder(options, &extra_args, &log)?);
         Ok(PocketSphinxRecognizer {
             method,
             model_dir,
@@ -97,19 +126,23 @@ impl PocketSphinxRecognizer {
             word_lm,
             dict,
             aligner,
-            extra_args: Vec::new(),
+            extra_args,
+            decoder,
+            log,
+            _dir: dir,
         })
     }
 
-    /// Extra decoder options of the recognition pass as name/value pairs (as
-    /// [`PocketSphinxAligner::with_extra_args`]; the alignment pass of
-    /// [`Recognizer::Words`] keeps its own).
+    /// The same recogniser with extra decoder options for the recognition pass as name/value
+    /// pairs (as [`PocketSphinxAligner::with_extra_args`]; the alignment pass of
+    /// [`Recognizer::Words`] keeps its own). The decoder is loaded again.
     pub fn with_extra_args(
-        mut self,
+        self,
         args: impl IntoIterator<Item = impl Into<String>>,
-    ) -> PocketSphinxRecognizer {
-        self.extra_args = args.into_iter().map(Into::into).collect();
-        self
+    ) -> Result<PocketSphinxRecognizer, AlignError> {
+        let extra = args.into_iter().map(Into::into).collect();
+        let PocketSphinxRecognizer { method, model_dir, phone_lm, word_lm, dict, aligner, .. } = self;
+        PocketSphinxRecognizer::open(method, model_dir, phone_lm, word_lm, dict, aligner, extra)
     }
 
     /// The method.
@@ -122,19 +155,9 @@ impl PocketSphinxRecognizer {
         let clip = prepare_clip(audio, CLIP_ORIGIN)?;
         let duration = clip.samples.len() as f64 / f64::from(TARGET_SAMPLE_RATE);
         let pcm = to_pcm(&clip.samples);
-        let model = self.model_dir.display().to_string();
+        let (hyp, segments) = self.run(&pcm)?;
         match (self.method, &self.aligner) {
             (Recognizer::Words, Some(aligner)) => {
-                let (lm, dict) = (self.word_lm.display().to_string(), self.dict.display().to_string());
-                let options = vec![
-                    ("-hmm", model.as_str()),
-                    ("-lm", lm.as_str()),
-                    ("-dict", dict.as_str()),
-                    ("-remove_silence", "no"),
-                    ("-samprate", "16000"),
-                    ("-frate", "100"),
-                ];
-                let (hyp, _) = self.run(options, &pcm)?;
                 let words: Vec<&str> = hyp
                     .split_whitespace()
                     .filter(|w| !(w.starts_with('<') || w.starts_with('[') || w.starts_with('+')))
@@ -153,8 +176,6 @@ impl PocketSphinxRecognizer {
                 })
             }
             _ => {
-                let lm = self.phone_lm.display().to_string();
-                let (_, segments) = self.run(phone_options(&model, &lm), &pcm)?;
                 let phones: Vec<WordPhone> = segments
                     .into_iter()
                     .filter(|(_, first, last)| last >= first)
@@ -182,15 +203,9 @@ impl PocketSphinxRecognizer {
     }
 
     /// Decodes `pcm` as one utterance: the hypothesis text and the best path.
-    fn run(
-        &self,
-        options: Vec<(&str, &str)>,
-        pcm: &[i16],
-    ) -> Result<(String, Vec<ffi::Segment>), AlignError> {
-        let dir = temp_dir()?;
-        let log = dir.path().join("pocketsphinx.log");
-        let mut decoder = open_decoder(options, &self.extra_args, &log)?;
-        let failure = |what: &str| AlignError::Decoder { detail: format!("{what}{}", log_tail(&log)) };
+    fn run(&self, pcm: &[i16]) -> Result<(String, Vec<ffi::Segment>), AlignError> {
+        let mut decoder = self.decoder.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        let failure = |what: &str| AlignError::Decoder { detail: format!("{what}{}", log_tail(&self.log)) };
         decoder.start().map_err(|_| failure("ps_start_utt failed"))?;
         decoder.process(pcm, true).map_err(|_| failure("processing the audio failed"))?;
         decoder.end().map_err(|_| failure("ps_end_utt failed"))?;
@@ -198,4 +213,25 @@ impl PocketSphinxRecognizer {
         let path = decoder.best_path().unwrap_or_default();
         Ok((hyp, path))
     }
+
+    /// The model files this recogniser reads.
+    pub fn files(&self) -> Vec<&Path> {
+        match self.method {
+            Recognizer::Phones => vec![&self.model_dir, &self.phone_lm],
+            Recognizer::Words => vec![&self.model_dir, &self.word_lm, &self.dict],
+        }
+    }
+}
+
+/// The decoder options of word recognition, less `-logfn`: the n-gram search with the general
+/// language model and the CMU dictionary, no voice-activity filter, 10 ms frames.
+fn word_options<'a>(model: &'a str, lm: &'a str, dict: &'a str) -> Vec<(&'static str, &'a str)> {
+    vec![
+        ("-hmm", model),
+        ("-lm", lm),
+        ("-dict", dict),
+        ("-remove_silence", "no"),
+        ("-samprate", "16000"),
+        ("-frate", "100"),
+    ]
 }

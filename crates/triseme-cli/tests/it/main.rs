@@ -5,6 +5,7 @@ mod characters;
 mod demo;
 mod end_to_end;
 mod newcomer;
+mod recognize;
 mod reliability;
 
 use std::path::{Path, PathBuf};
