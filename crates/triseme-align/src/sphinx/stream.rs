@@ -113,7 +113,7 @@ pub(super) fn phone_options<'a>(model: &'a str, phone_lm: &'a str) -> Vec<(&'sta
         ("-remove_silence", "no"),
         ("-samprate", "16000"),
         ("-frate", "100"),
-        ("-lw", "2.0"),
+        ("-lw", "3.0"),
         ("-beam", "1e-20"),
         ("-pbeam", "1e-20"),
         ("-bestpath", "no"),

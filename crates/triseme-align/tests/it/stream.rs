@@ -123,3 +123,29 @@ fn stream_refuses_push_after_finish_and_bad_models() {
         .to_string();
     assert!(e.contains("zzyzxq"), "{e}");
 }
+
+#[test]
+fn recognisers_without_transcript_find_most_phones() {
+    use triseme_align::{PhoneErrors, PocketSphinxRecognizer, Recognizer, phone_errors};
+    let dir = grid_dir();
+    let utts = utterances_with_audio(&dir);
+    for (method, count) in [(Recognizer::Phones, 8), (Recognizer::Words, 3)] {
+        let r = PocketSphinxRecognizer::new(method, cmudict()).unwrap();
+        let mut errors = PhoneErrors::default();
+        for (utt, _) in utts.iter().take(count) {
+            let clip = read_wav(&dir.join("audio").join(format!("{utt}.wav"))).unwrap();
+            let got = r.recognize(&clip).unwrap();
+            assert_eq!(got.alignment.start(), 0.0);
+            assert!((got.alignment.end() - clip.samples.len() as f64 / 16_000.0).abs() < 1e-9);
+            assert_eq!(got.words.is_some(), method == Recognizer::Words);
+            assert_eq!(got.transcript.is_some(), method == Recognizer::Words);
+            errors.extend(phone_errors(&reference(&dir, utt).phones, &got.alignment));
+        }
+        let per = errors.rate().unwrap();
+        println!("{method} on {count} GRID WAVs: PER {:.1}% ({errors:?})", 100.0 * per);
+        // Far from perfect on GRID (docs/align.md: 60-70 %), but most phones are found: a
+        // recogniser that returned silence or noise would score 100 % or more.
+        assert!(per < 0.85, "{method}: PER {per}");
+        assert!(errors.substitutions + errors.deletions < errors.reference_phones * 9 / 10);
+    }
+}
