@@ -301,6 +301,12 @@ impl RecognizerStream {
         let mut out = Vec::new();
         self.end_utterance(&mut out)?;
         let end = self.samples as f64 / f64::from(TARGET_SAMPLE_RATE);
+        // The flush pads the last analysis frame, so the final path can end up to a frame past
+        // the audio: nothing is emitted beyond the samples pushed.
+        out.retain(|p| p.segment.start < end);
+        if let Some(last) = out.last_mut() {
+            last.segment.end = last.segment.end.min(end);
+        }
         if let Some(last) = out.last_mut()
             && last.segment.phoneme.is_silence()
         {

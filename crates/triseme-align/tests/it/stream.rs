@@ -112,6 +112,13 @@ fn stream_refuses_push_after_finish_and_bad_models() {
     assert_eq!(flushed.last().unwrap().segment.end, 0.01);
     let e = s.push(&[0; 160]).unwrap_err().to_string();
     assert!(e.contains("push after finish"), "{e}");
+    // Audio that is not a whole number of frames: the phones still end at its last sample.
+    let dir = grid_dir();
+    let (utt, _) = &utterances_with_audio(&dir)[1];
+    let (pcm, _) = pcm(&dir.join("audio").join(format!("{utt}.wav")));
+    let cut = &pcm[..16_000 + 250];
+    let (phones, _) = stream(RecognizerStream::phones(&StreamOptions::default()).unwrap(), cut);
+    tiles(&phones, cut.len() as f64 / 16_000.0);
     let options = StreamOptions { phone_lm: "/nonexistent/phone.lm.bin".into(), ..StreamOptions::default() };
     let e = RecognizerStream::phones(&options).unwrap_err().to_string();
     assert!(e.contains("/nonexistent/phone.lm.bin") && e.contains("pocketsphinx-en-us"), "{e}");
