@@ -9,7 +9,7 @@
 //! ```
 //!
 //! Options: `--mode phones|words|stream-transcript|stream-phones`, `--lag N` (stream modes:
-//! frames before a phone is final), `--data DIR` (default `$TRISEME_GRID_DIR`, else the bundled
+//! frames before a phone is final; `--stable N`: frames it must also stand unchanged), `--data DIR` (default `$TRISEME_GRID_DIR`, else the bundled
 //! `fixtures/grid-s1`), `--only LIST` (a file with one utterance name per line), `--verbose`
 //! (one line per utterance); after `--`, extra PocketSphinx options for the recognition pass.
 //! Stream modes push 10 ms blocks and also print the emission latency (seconds of audio pushed
@@ -35,6 +35,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let mut mode = "words".to_owned();
     let mut lag = triseme_align::DEFAULT_LAG_FRAMES;
+    let mut stable = 0;
     let mut data: Option<PathBuf> = std::env::var_os("TRISEME_GRID_DIR").map(PathBuf::from);
     let mut only: Option<PathBuf> = None;
     let mut verbose = false;
@@ -43,6 +44,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         match a.as_str() {
             "--mode" => mode = args.next().ok_or("--mode needs a value")?,
             "--lag" => lag = args.next().ok_or("--lag needs a value")?.parse()?,
+            "--stable" => stable = args.next().ok_or("--stable needs a value")?.parse()?,
             "--data" => data = Some(PathBuf::from(args.next().ok_or("--data needs a value")?)),
             "--only" => only = Some(PathBuf::from(args.next().ok_or("--only needs a value")?)),
             "--verbose" => verbose = true,
@@ -61,7 +63,12 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let dict_path = triseme_align::DEFAULT_DICT;
     let dict_text = std::fs::read_to_string(dict_path).map_err(|e| format!("{dict_path}: {e}"))?;
     let dict = PronunciationMap::from_sphinx_dict(&dict_text, dict_path)?;
-    let options = StreamOptions { lag_frames: lag, extra_args: extra.clone(), ..StreamOptions::default() };
+    let options = StreamOptions {
+        lag_frames: lag,
+        stable_frames: stable,
+        extra_args: extra.clone(),
+        ..StreamOptions::default()
+    };
     let recognizer = match mode.as_str() {
         "phones" | "words" => Some(
             PocketSphinxRecognizer::new(mode.parse::<Recognizer>()?, dict.clone())?

@@ -46,8 +46,8 @@ mod stream;
 
 pub use recognize::{DEFAULT_WORD_LM, PocketSphinxRecognizer, Recognized};
 pub use stream::{
-    DEFAULT_LAG_FRAMES, DEFAULT_PHONE_LM, HARD_UTTERANCE_SECONDS, MAX_TRANSCRIPT_SECONDS, RecognizerStream,
-    SOFT_UTTERANCE_SECONDS, StreamOptions, StreamPhone,
+    DEFAULT_LAG_FRAMES, DEFAULT_PHONE_LM, DEFAULT_STABLE_FRAMES, HARD_UTTERANCE_SECONDS,
+    MAX_TRANSCRIPT_SECONDS, RecognizerStream, SOFT_UTTERANCE_SECONDS, StreamOptions, StreamPhone,
 };
 
 /// Where Debian's `pocketsphinx-en-us` installs the acoustic model.

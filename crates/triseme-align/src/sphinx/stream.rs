@@ -11,7 +11,8 @@
 //! **When a phone is final.** After every block the decoder's best path so far is traced back
 //! from the best unit that has ended by the latest searched frame. A phone of that path is
 //! emitted once its end lies at least [`StreamOptions::lag_frames`] frames before the latest
-//! searched frame; from then on it is never changed. PocketSphinx 0.8 does not say when a
+//! searched frame (and, with [`StreamOptions::stable_frames`], has stood unchanged in the
+//! successive partial paths that long); from then on it is never changed. PocketSphinx 0.8 does not say when a
 //! prefix of the best path can no longer change (all surviving hypotheses sharing it), so the
 //! lag is a fixed look-ahead, not a proof: a later frame can still prefer a path that disagrees
 //! with what was emitted. The stream then keeps what it emitted and continues with the new
@@ -57,6 +58,8 @@ pub const DEFAULT_PHONE_LM: &str = "/usr/share/pocketsphinx/model/en-us/en-us-ph
 /// The default look-ahead before a phone is final: 10 frames, 100 ms (see `docs/align.md`
 /// for what other lags give).
 pub const DEFAULT_LAG_FRAMES: u32 = 10;
+/// The default [`StreamOptions::stable_frames`].
+pub const DEFAULT_STABLE_FRAMES: u32 = 0;
 /// Phone decoding starts a new utterance at the next emitted silence after this long.
 pub const SOFT_UTTERANCE_SECONDS: u32 = 30;
 /// Phone decoding starts a new utterance after this long, silence or not.
@@ -72,6 +75,9 @@ pub struct StreamOptions {
     /// Frames (10 ms each) between a phone's end and the latest searched frame before the phone
     /// is emitted. 0 emits every phone of the best path as soon as it has ended.
     pub lag_frames: u32,
+    /// Frames a phone must also have stood unchanged (same unit, same start and end) in the
+    /// successive partial paths before it is emitted. 0: age alone.
+    pub stable_frames: u32,
     /// The acoustic model directory.
     pub model_dir: PathBuf,
     /// The phone language model of phone decoding.
@@ -85,6 +91,7 @@ impl Default for StreamOptions {
     fn default() -> StreamOptions {
         StreamOptions {
             lag_frames: DEFAULT_LAG_FRAMES,
+            stable_frames: DEFAULT_STABLE_FRAMES,
             model_dir: PathBuf::from(DEFAULT_MODEL_DIR),
             phone_lm: PathBuf::from(DEFAULT_PHONE_LM),
             extra_args: Vec::new(),
@@ -159,6 +166,9 @@ pub struct RecognizerStream {
     /// The latest partial path (absolute frames), for a transcript stream whose audio ends
     /// before the grammar does.
     last_path: Vec<(String, i64, i64)>,
+    /// For each unit of `last_path`, the frame from which it has stood unchanged.
+    seen: Vec<i64>,
+    stable: i64,
     /// The place of the last emitted unit (see [`RecognizerStream::order`]).
     last_order: Order,
     /// Units emitted.
@@ -237,6 +247,8 @@ impl RecognizerStream {
             frontier: 0,
             last: None,
             last_path: Vec::new(),
+            seen: Vec::new(),
+            stable: i64::from(options.stable_frames),
             last_order: Order::START,
             emitted: 0,
             revisions: 0,
@@ -273,7 +285,14 @@ impl RecognizerStream {
         let searched = self.utterance_start + i64::from(self.decoder.frames());
         if let Some(path) = self.decoder.best_path() {
             let path = self.absolute(path);
-            self.commit(&path, searched - self.lag, true, &mut out);
+            let mut seen = Vec::with_capacity(path.len());
+            let mut same = true;
+            for (i, unit) in path.iter().enumerate() {
+                same = same && self.last_path.get(i) == Some(unit);
+                seen.push(if same { self.seen[i] } else { searched });
+            }
+            self.seen = seen;
+            self.commit(&path, searched - self.lag, Some(searched), &mut out);
             self.last_path = path;
         }
         if let Labels::Phones = self.labels {
@@ -286,6 +305,7 @@ impl RecognizerStream {
                 self.decoder.start().map_err(|f| failure(&self.log, f))?;
                 self.utterance_start = (self.samples / FRAME_SAMPLES) as i64;
                 self.last_path.clear();
+                self.seen.clear();
             }
         }
         Ok(out)
@@ -358,10 +378,11 @@ impl RecognizerStream {
                 if let Labels::Transcript(_) = self.labels {
                     self.complete = Some(false);
                 }
+                self.seen.clear();
                 std::mem::take(&mut self.last_path)
             }
         };
-        self.commit(&path, i64::MAX, false, out);
+        self.commit(&path, i64::MAX, None, out);
         Ok(())
     }
 
@@ -383,17 +404,17 @@ impl RecognizerStream {
         &mut self,
         path: &[(String, i64, i64)],
         horizon: i64,
-        partial: bool,
+        searched: Option<i64>,
         out: &mut Vec<StreamPhone>,
     ) {
-        let usable = if partial { path.len().saturating_sub(1) } else { path.len() };
+        let usable = if searched.is_some() { path.len().saturating_sub(1) } else { path.len() };
         let mut order_before = Order::START;
         for (i, (unit, first, end)) in path[..usable].iter().enumerate() {
             let (first, end) = (*first, *end);
             let (phoneme, word) = self.label(unit);
             let order = self.order(unit, order_before);
             order_before = order;
-            if end > horizon {
+            if end > horizon || searched.is_some_and(|now| now - self.seen[i] < self.stable) {
                 break;
             }
             if end <= self.frontier {
