@@ -522,6 +522,13 @@ impl Mlp {
     }
 
     fn forward(&self, actives: &[Vec<usize>]) -> Forward {
+        self.forward_with(actives, par())
+    }
+
+    /// [`Mlp::forward`] with the products' parallelism given: a prediction for one utterance
+    /// (tens of rows) is faster on the calling thread than split over a pool, above all on a busy
+    /// machine; the bytes are the same either way.
+    fn forward_with(&self, actives: &[Vec<usize>], par: Par) -> Forward {
         let (h, q, n) = (self.hidden, self.spec.outputs(), actives.len());
         let mut h1 = vec![0.0f32; n * h];
         for (row, act) in h1.chunks_exact_mut(h).zip(actives) {
@@ -535,13 +542,13 @@ impl Mlp {
         for row in h2.chunks_exact_mut(h) {
             row.copy_from_slice(&self.b2);
         }
-        matmul(rm_mut(&mut h2, n, h), Accum::Add, rm(&h1, n, h), rm(&self.w2, h, h), 1.0, par());
+        matmul(rm_mut(&mut h2, n, h), Accum::Add, rm(&h1, n, h), rm(&self.w2, h, h), 1.0, par);
         h2.iter_mut().for_each(|v| *v = v.max(0.0));
         let mut out = vec![0.0f32; n * q];
         for row in out.chunks_exact_mut(q) {
             row.copy_from_slice(&self.b3);
         }
-        matmul(rm_mut(&mut out, n, q), Accum::Add, rm(&h2, n, h), rm(&self.w3, h, q), 1.0, par());
+        matmul(rm_mut(&mut out, n, q), Accum::Add, rm(&h2, n, h), rm(&self.w3, h, q), 1.0, par);
         Forward { h1, h2, out }
     }
 
@@ -740,7 +747,8 @@ impl Mlp {
             self.spec.active(labels, t, &mut act);
             actives.push(act);
         }
-        let fw = self.forward(&actives);
+        // One utterance's rows: on the calling thread (see `forward_with`).
+        let fw = self.forward_with(&actives, if actives.len() < 2048 { Par::Seq } else { par() });
         Ok(overlap_average(&self.spec, &self.standardiser, &fw.out, labels.len()))
     }
 }
