@@ -14,6 +14,7 @@ pub mod diff;
 pub mod experiment;
 pub mod fsutil;
 pub mod fuzz;
+pub mod golden;
 pub mod manifest;
 pub mod table2;
 

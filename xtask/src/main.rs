@@ -41,6 +41,12 @@ const COMMANDS: &[Command] = &[
         run: xtask::fuzz::run,
     },
     Command {
+        name: "golden",
+        summary: "check the golden output hashes of `triseme demo` and every rule/method (`--update`: on purpose)",
+        usage: xtask::golden::USAGE,
+        run: xtask::golden::run,
+    },
+    Command {
         name: "reproduce-table2",
         summary: "build the paper's Table 2 and keep fixtures/golden/table2.txt",
         usage: table2::USAGE,

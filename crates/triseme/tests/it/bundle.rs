@@ -68,3 +68,39 @@ fn a_crafted_header_cannot_make_the_decoder_allocate() {
     let err = bundle::decode::<Model>(&bytes, "crafted.tsm").unwrap_err();
     assert!(matches!(err, BundleError::Decode { .. }), "{err}");
 }
+
+/// The committed version-2 bundle (`tests/data/model-v2.tsm`, written by
+/// `examples/write_v2_fixture.rs` before the bundle became its own type): it still loads, holds
+/// what a model of those 8 utterances holds, re-encodes to the same bytes, and synthesises
+/// under every rule with the methods that need no target predictor.
+#[test]
+fn a_committed_version_2_bundle_loads() {
+    use triseme::synth::{SynthMode, SynthOptions, Synthesizer};
+    let path = crate::root().join("crates/triseme/tests/data/model-v2.tsm");
+    let bytes = std::fs::read(&path).unwrap();
+    assert_eq!(bundle::version_of(&bytes), Some(2));
+    let model = Model::load(&path).unwrap();
+    assert!(model.target.is_none());
+    assert_eq!(model.utterances.len(), 8);
+    assert_eq!(model.points, 468);
+    assert_eq!(model.corpus, "fixtures/grid-s1");
+    assert_eq!(model.db.dim(), model.face_pca.components());
+    // Nothing is lost or changed by reading: the same bytes come back out.
+    assert!(model.to_bytes_v2().unwrap() == bytes, "a re-encoded version-2 bundle differs from the file");
+    let utt = triseme::corpus::read_alignment(
+        &crate::fixture_corpus().join("utterances/bbal7s.TextGrid"),
+        "phones",
+    )
+    .unwrap()
+    .0;
+    for rule in triseme::RuleKind::ALL {
+        let synth = Synthesizer::new(&model, rule).unwrap();
+        for mode in [SynthMode::Averaged, SynthMode::Paper] {
+            let out = synth.synthesize(&utt, &SynthOptions::mode(mode)).unwrap();
+            assert_eq!(out.animation.frames.frames(), 75, "{rule} {mode}");
+            assert!(out.animation.frames.as_slice().iter().all(|v| v.is_finite()), "{rule} {mode}");
+        }
+        let err = synth.synthesize(&utt, &SynthOptions::default()).unwrap_err().to_string();
+        assert!(err.contains("no target predictor"), "{err}");
+    }
+}
