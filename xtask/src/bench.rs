@@ -20,7 +20,7 @@ use std::time::{Instant, SystemTime, UNIX_EPOCH};
 use anyhow::{Context, Result, bail, ensure};
 
 use crate::args::Args;
-use crate::fsutil::write_atomic;
+use crate::fsutil::write_output;
 use crate::workspace_root;
 
 /// Usage text.
@@ -392,14 +392,10 @@ pub fn fmt_ns(ns: f64) -> String {
     format!("{v:.digits$} {unit}")
 }
 
-fn median(v: &[f64]) -> f64 {
-    let mut s: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
-    if s.is_empty() {
-        return f64::NAN;
-    }
-    s.sort_by(f64::total_cmp);
-    let m = s.len() / 2;
-    if s.len() % 2 == 1 { s[m] } else { (s[m - 1] + s[m]) / 2.0 }
+/// The median of the finite values of `v` (NaN when there are none).
+fn finite_median(v: &[f64]) -> f64 {
+    let mut finite: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+    triseme_util::stats::median(&mut finite).unwrap_or(f64::NAN)
 }
 
 fn min_max(v: &[f64]) -> (f64, f64) {
@@ -652,7 +648,7 @@ fn run_suite(root: &Path, suite: &Suite, opts: &Options, home: &Path, logs: &Pat
         .with_context(|| format!("cannot run {command}"))?;
     let seconds = t.elapsed().as_secs_f64();
     let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
-    write_atomic(&logs.join(format!("{}-{}.log", suite.package, suite.bench)), text.as_bytes())?;
+    write_output(&logs.join(format!("{}-{}.log", suite.package, suite.bench)), text.as_bytes())?;
     let results = read_criterion_home(home)?;
     let failure = (!out.status.success()).then(|| format!("exit {}: {}", out.status, tail(&text, 8)));
     Ok(SuiteRun { suite: suite.clone(), command, seconds, results, failure })
@@ -682,7 +678,7 @@ fn time_runs(
         };
         let text =
             format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
-        write_atomic(&logs.join(format!("{}-{}.log", what.replace(' ', "-"), i + 1)), text.as_bytes())?;
+        write_output(&logs.join(format!("{}-{}.log", what.replace(' ', "-"), i + 1)), text.as_bytes())?;
         ensure!(out.status.success(), "{display} failed ({}):\n{}", out.status, tail(&text, 10));
         match parse_gnu_time(&text) {
             Some(r) => runs.push(r),
@@ -739,7 +735,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         eprintln!("bench: {}", lle_command_text(&opts));
         let out = lle_command(&opts, &work.join("lle")).current_dir(&root).stdin(Stdio::null()).output()?;
         let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
-        write_atomic(&logs.join("lle.log"), format!("{stdout}{stderr}").as_bytes())?;
+        write_output(&logs.join("lle.log"), format!("{stdout}{stderr}").as_bytes())?;
         commands.push(lle_command_text(&opts));
         let failure = (!out.status.success()).then(|| format!("exit {}: {}", out.status, tail(&stderr, 8)));
         lle = Some((parse_lle(&stdout, &stderr), stdout.lines().next().map(str::to_owned), failure));
@@ -754,7 +750,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
             let rows = read_manifest(&manifest)?;
             let (train, held) = held_out_split(&rows, 100)?;
             let list = work.join("heldout.txt");
-            write_atomic(&list, (held.join("\n") + "\n").as_bytes())?;
+            write_output(&list, (held.join("\n") + "\n").as_bytes())?;
             eprintln!("bench: cargo build --release -p triseme-cli");
             let bin = build_cli(&root)?;
             commands.push("cargo build --release -p triseme-cli".to_owned());
@@ -826,7 +822,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         build_note,
     };
     let md = report.render();
-    write_atomic(&opts.out, md.as_bytes())?;
+    write_output(&opts.out, md.as_bytes())?;
     println!("wrote {}", opts.out.display());
     let failed = report.suites.iter().filter(|s| s.failure.is_some()).count()
         + usize::from(report.lle.as_ref().is_some_and(|l| l.2.is_some()));
@@ -1021,11 +1017,11 @@ impl Report {
                     s,
                     "| `{}` | {} | {} – {} | {} | {:.0} MiB | {:.0} MiB |",
                     t.what,
-                    fmt_ns(median(&wall) * 1e9),
+                    fmt_ns(finite_median(&wall) * 1e9),
                     fmt_ns(lo * 1e9),
                     fmt_ns(hi * 1e9),
-                    fmt_ns(median(&cpu) * 1e9),
-                    median(&rss),
+                    fmt_ns(finite_median(&cpu) * 1e9),
+                    finite_median(&rss),
                     min_max(&rss).1
                 );
             }
@@ -1178,16 +1174,16 @@ mod tests {
     fn criterion_results_are_read_back() {
         let tmp = crate::fsutil::TempDir::new("bench-criterion").unwrap();
         let new = tmp.path().join("synth/grid400_quartet_avg24/3.00s/new");
-        write_atomic(&new.join("benchmark.json"), br#"{"full_id": "synth/grid400/quartet/avg24/3.00s"}"#)
+        write_output(&new.join("benchmark.json"), br#"{"full_id": "synth/grid400/quartet/avg24/3.00s"}"#)
             .unwrap();
-        write_atomic(
+        write_output(
             &new.join("estimates.json"),
             br#"{"median": {"point_estimate": 4.5e6, "confidence_interval": {"lower_bound": 4.4e6, "upper_bound": 4.6e6}}}"#,
         )
         .unwrap();
-        write_atomic(&new.join("sample.json"), br#"{"iters": [1.0, 2.0], "times": [5e6, 8e6]}"#).unwrap();
+        write_output(&new.join("sample.json"), br#"{"iters": [1.0, 2.0], "times": [5e6, 8e6]}"#).unwrap();
         // criterion's copy of the previous run must not be read.
-        write_atomic(&tmp.path().join("synth/grid400_quartet_avg24/3.00s/base/benchmark.json"), b"{}")
+        write_output(&tmp.path().join("synth/grid400_quartet_avg24/3.00s/base/benchmark.json"), b"{}")
             .unwrap();
         let r = read_criterion_home(tmp.path()).unwrap();
         assert_eq!(r.len(), 1);
@@ -1204,6 +1200,6 @@ mod tests {
         assert_eq!(fmt_ns(2.5e9), "2.500 s");
         assert_eq!(utc_date(0), "1970-01-01 00:00 UTC");
         assert_eq!(utc_date(951_782_400 + 3600 * 13 + 60 * 7), "2000-02-29 13:07 UTC");
-        assert_eq!(median(&[3.0, 1.0, 2.0, 10.0]), 2.5);
+        assert_eq!(finite_median(&[3.0, 1.0, 2.0, 10.0, f64::NAN]), 2.5);
     }
 }

@@ -15,7 +15,7 @@ use std::process::ExitCode;
 use anyhow::{Context as _, Result, bail, ensure};
 
 use crate::args::Args;
-use crate::fsutil::{TempDir, list_files, write_atomic};
+use crate::fsutil::{TempDir, list_files, write_output};
 use crate::{manifest, table2, workspace_root};
 
 /// Usage text.
@@ -142,7 +142,7 @@ impl Recipe for TestRig {
     }
     fn build(&self, _ctx: &Context, out: &Path) -> Result<Vec<String>> {
         let rel = "rig/head.glb";
-        write_atomic(&out.join(rel), &triseme_rig::testrig::head_glb())?;
+        write_output(&out.join(rel), &triseme_rig::testrig::head_glb())?;
         Ok(vec![rel.to_owned()])
     }
 }
@@ -252,7 +252,7 @@ impl Recipe for GoldenTable2 {
             &ctx.fixtures.join("paper/taxonomies.tsv"),
             &ctx.root,
         )?;
-        write_atomic(&out.join(rel), text.as_bytes())?;
+        write_output(&out.join(rel), text.as_bytes())?;
         Ok(vec![rel.to_owned()])
     }
 }
@@ -363,9 +363,9 @@ pub fn grid_subset(src: &Path, ids: &[&str], out: &Path) -> Result<Vec<String>> 
         }
     }
     copy(src.join("face_topology.obj"), "grid-s1/face_topology.obj".to_owned())?;
-    write_atomic(&out.join("grid-s1/manifest.tsv"), subset.as_bytes())?;
+    write_output(&out.join("grid-s1/manifest.tsv"), subset.as_bytes())?;
     written.push("grid-s1/manifest.tsv".to_owned());
-    write_atomic(&out.join("grid-s1/heldout.txt"), heldout_list(ids).as_bytes())?;
+    write_output(&out.join("grid-s1/heldout.txt"), heldout_list(ids).as_bytes())?;
     written.push("grid-s1/heldout.txt".to_owned());
     written.sort();
     Ok(written)
@@ -452,7 +452,7 @@ pub fn build(ctx: &Context, recipes: &[Box<dyn Recipe>], only: Option<&str>) -> 
                 fs::read(staging.path().join(rel)).with_context(|| format!("cannot read staged {rel}"))?;
             let dest = ctx.fixtures.join(rel);
             if fs::read(&dest).ok().as_deref() != Some(bytes.as_slice()) {
-                write_atomic(&dest, &bytes)?;
+                write_output(&dest, &bytes)?;
                 report.changed.push(rel.clone());
             }
         }

@@ -28,7 +28,7 @@ use rand_chacha::rand_core::{RngCore, SeedableRng};
 
 use crate::args::Args;
 use crate::bench::{self, ManifestRow};
-use crate::fsutil::write_atomic;
+use crate::fsutil::write_output;
 use crate::workspace_root;
 
 /// Usage text.
@@ -240,18 +240,8 @@ impl Interval {
     }
 }
 
-/// The `p`-quantile (0 ≤ p ≤ 1) of `values` by linear interpolation between order
-/// statistics, ignoring NaN; NaN when nothing is left.
-pub fn quantile(values: &[f64], p: f64) -> f64 {
-    let mut v: Vec<f64> = values.iter().copied().filter(|x| !x.is_nan()).collect();
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    let h = p.clamp(0.0, 1.0) * (v.len() - 1) as f64;
-    let (i, frac) = (h.floor() as usize, h - h.floor());
-    if i + 1 < v.len() { v[i] + frac * (v[i + 1] - v[i]) } else { v[i] }
-}
+/// The `p`-quantile of `values` by linear interpolation, ignoring NaN (`triseme-util`'s).
+pub use triseme_util::stats::quantile;
 
 fn interval(point: f64, samples: &[f64]) -> Interval {
     if point.is_nan() {
@@ -335,14 +325,7 @@ impl Analysis {
     }
 }
 
-fn mean(values: impl IntoIterator<Item = f64>) -> f64 {
-    let (mut sum, mut n) = (0.0, 0usize);
-    for v in values {
-        sum += v;
-        n += 1;
-    }
-    if n == 0 { f64::NAN } else { sum / n as f64 }
-}
+use triseme_util::stats::mean;
 
 /// Bootstraps `evals`: per corpus size (`divisors[i]` for `evals[i]`, the full corpus first)
 /// the evaluations of its models, one per disjoint subset. A size's value is the mean over its
@@ -1350,7 +1333,7 @@ pub fn relative_path(base: &Path, path: &Path) -> String {
 fn run_tool(cmd: &mut Command, what: &str, log: &Path) -> Result<String> {
     let out = cmd.output().with_context(|| format!("cannot start {what}"))?;
     let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
-    write_atomic(log, text.as_bytes())?;
+    write_output(log, text.as_bytes())?;
     if !out.status.success() {
         let tail: Vec<&str> = text.lines().rev().take(15).collect::<Vec<_>>().into_iter().rev().collect();
         bail!("{what} failed ({}); log {}:\n{}", out.status, log.display(), tail.join("\n"));
@@ -1361,7 +1344,7 @@ fn run_tool(cmd: &mut Command, what: &str, log: &Path) -> Result<String> {
 fn write_list(path: &Path, names: &[String]) -> Result<()> {
     let mut text = names.join("\n");
     text.push('\n');
-    write_atomic(path, text.as_bytes())
+    write_output(path, text.as_bytes())
 }
 
 /// Entry point of `cargo xtask experiment`.
@@ -1523,8 +1506,8 @@ pub fn run(mut args: Args) -> Result<ExitCode> {
         seed: opts.seed,
     };
     let md = render_markdown(&ctx, &analyses);
-    write_atomic(&opts.out, md.as_bytes())?;
-    write_atomic(&opts.svg, render_svg(&analyses, &sizes).as_bytes())?;
+    write_output(&opts.out, md.as_bytes())?;
+    write_output(&opts.svg, render_svg(&analyses, &sizes).as_bytes())?;
     for (k, a) in &analyses {
         println!("--average {k}: {}\n", findings(a, &sizes, *k));
     }

@@ -7,25 +7,12 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use anyhow::{Context, Result, bail};
 
-/// Writes `bytes` to `path` atomically: a temporary file in the same directory, flushed, then
-/// renamed over `path`. Creates missing parent directories.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+/// Writes `bytes` to `path` atomically (`triseme_util::atomic::write_atomic`: a temporary file
+/// beside it, synced, then renamed over `path`), creating missing parent directories first.
+pub fn write_output(path: &Path, bytes: &[u8]) -> Result<()> {
     let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
     fs::create_dir_all(dir).with_context(|| format!("cannot create directory {}", dir.display()))?;
-    let name = path.file_name().with_context(|| format!("{} has no file name", path.display()))?;
-    let tmp = dir.join(format!(".{}.tmp-{}", name.to_string_lossy(), std::process::id()));
-    let result = (|| -> Result<()> {
-        let mut file = fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
-        std::io::Write::write_all(&mut file, bytes)
-            .with_context(|| format!("cannot write {}", tmp.display()))?;
-        file.sync_all().with_context(|| format!("cannot flush {}", tmp.display()))?;
-        fs::rename(&tmp, path)
-            .with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
-    })();
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
-    }
-    result
+    triseme_util::atomic::write_atomic(path, bytes).with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// A fresh directory under the system temporary directory, removed (with its content) on drop.
@@ -106,9 +93,9 @@ mod tests {
     fn atomic_write_replaces_and_listing_is_sorted() {
         let tmp = TempDir::new("fsutil").unwrap();
         let f = tmp.path().join("b/z.txt");
-        write_atomic(&f, b"one").unwrap();
-        write_atomic(&f, b"two").unwrap();
-        write_atomic(&tmp.path().join("a.txt"), b"").unwrap();
+        write_output(&f, b"one").unwrap();
+        write_output(&f, b"two").unwrap();
+        write_output(&tmp.path().join("a.txt"), b"").unwrap();
         assert_eq!(fs::read(&f).unwrap(), b"two");
         assert_eq!(list_files(tmp.path()).unwrap(), ["a.txt", "b/z.txt"]);
         let kept = tmp.path().to_owned();

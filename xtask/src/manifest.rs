@@ -9,7 +9,7 @@ use std::path::Path;
 use anyhow::{Context, Result, bail};
 use sha2::{Digest, Sha256};
 
-use crate::fsutil::{list_files, write_atomic};
+use crate::fsutil::{list_files, write_output};
 
 /// The manifest's file name, directly under `fixtures/`.
 pub const MANIFEST_NAME: &str = "MANIFEST.sha256";
@@ -40,7 +40,7 @@ pub fn generate(fixtures: &Path) -> Result<String> {
 /// Regenerates and atomically writes `fixtures/MANIFEST.sha256`; returns the number of files.
 pub fn write(fixtures: &Path) -> Result<usize> {
     let text = generate(fixtures)?;
-    write_atomic(&fixtures.join(MANIFEST_NAME), text.as_bytes())?;
+    write_output(&fixtures.join(MANIFEST_NAME), text.as_bytes())?;
     Ok(text.lines().count())
 }
 

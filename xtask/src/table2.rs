@@ -9,7 +9,7 @@ use triseme_taxonomy::{Table2, load_table1, load_taxonomies};
 
 use crate::args::Args;
 use crate::diff::unified;
-use crate::fsutil::write_atomic;
+use crate::fsutil::write_output;
 use crate::{display_relative, workspace_root};
 
 /// Usage text.
@@ -153,7 +153,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         for p in t2.missing() {
             eprintln!("note: {p} is not in {}", display_relative(&root, &opts.table));
         }
-        write_atomic(&opts.golden, text.as_bytes())?;
+        write_output(&opts.golden, text.as_bytes())?;
         eprintln!("wrote {name}");
         Ok(ExitCode::SUCCESS)
     }

@@ -4,7 +4,8 @@
 //! frame `n` of a sequence at `fps` frames per second covers `[start + n/fps, start + (n+1)/fps)`
 //! and is *sampled at its centre* `start + (n + 0.5)/fps`. An output over `[start, end)` has
 //! `ceil((end − start)·fps)` frames (at least 1); a count within 1e-6 of an integer is taken as
-//! that integer, so 2.96 s at 25 fps is 74 frames, not 75.
+//! that integer, so 2.96 s at 25 fps is 74 frames, not 75. The frame-centre rule itself lives in
+//! `triseme_util::timing`, shared with the triphone database.
 
 use std::ops::Range;
 
@@ -87,9 +88,10 @@ impl Timeline {
         self.frames
     }
 
-    /// The time at which frame `n` is sampled: `start + (n + 0.5)/fps`.
+    /// The time at which frame `n` is sampled: `start + (n + 0.5)/fps`
+    /// (`triseme_util::timing::frame_centre`, the convention of the database too).
     pub fn time(&self, n: usize) -> f64 {
-        self.start + (n as f64 + 0.5) / self.fps
+        self.start + triseme_util::timing::frame_centre(n, self.fps)
     }
 
     /// The frames whose sample time lies in `[from, to)` (empty when `to <= from`), clipped to

@@ -21,7 +21,9 @@
 //! takes a path writes through [`atomic::write_with`], so no partial output file ever exists.
 //! See `docs/formats.md` for what each format accepts and rejects.
 
-pub mod atomic;
+/// Atomic file output; the one implementation lives in `triseme-util` (re-exported here, so
+/// `triseme_formats::atomic::write_with` keeps working).
+pub use triseme_util::atomic;
 mod error;
 mod export;
 mod foreign;

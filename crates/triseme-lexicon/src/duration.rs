@@ -22,6 +22,7 @@
 
 use serde::{Deserialize, Serialize};
 use triseme_core::{Alignment, Phoneme, PhonemeClass, SILENCE_LABELS, WordSegment};
+use triseme_util::stats::median;
 
 use crate::LexiconError;
 
@@ -409,14 +410,6 @@ impl TryFrom<ModelData> for DurationModel {
     }
 }
 
-fn median(values: &mut [f64]) -> Option<f64> {
-    if values.is_empty() {
-        return None;
-    }
-    values.sort_by(f64::total_cmp);
-    let n = values.len();
-    Some(if n % 2 == 1 { values[n / 2] } else { 0.5 * (values[n / 2 - 1] + values[n / 2]) })
-}
 
 fn phoneme_index(p: Phoneme) -> usize {
     Phoneme::ALL.iter().position(|&q| q == p).unwrap_or(0)

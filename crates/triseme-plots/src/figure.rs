@@ -1,7 +1,6 @@
 //! The [`Figure`] trait: one drawing routine per figure, rendered to PNG or SVG.
 
 use std::fs;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use plotters::coord::Shift;
@@ -82,7 +81,8 @@ pub trait Figure: sealed::Draw {
     fn save(&self, path: &Path) -> Result<Format, PlotError> {
         let format =
             Format::from_path(path).ok_or_else(|| PlotError::UnknownExtension { path: path.into() })?;
-        write_atomic(path, &self.render(format)?)?;
+        triseme_util::atomic::write_atomic(path, &self.render(format)?)
+            .map_err(|source| PlotError::Io { path: path.to_path_buf(), source })?;
         Ok(format)
     }
 
@@ -143,25 +143,6 @@ fn encode_png(w: u32, h: u32, rgb: &[u8]) -> Result<Vec<u8>, PlotError> {
     Ok(out)
 }
 
-/// Writes `bytes` to `path` through a temporary file beside it and a rename.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), PlotError> {
-    let io = |source| PlotError::Io { path: path.to_path_buf(), source };
-    let name = path.file_name().ok_or_else(|| {
-        io(std::io::Error::new(std::io::ErrorKind::InvalidInput, "the path does not name a file"))
-    })?;
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let tmp = dir.join(format!(".{}.tmp{}", name.to_string_lossy(), std::process::id()));
-    let result = (|| {
-        let mut f = fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
-    }
-    result.map_err(io)
-}
 
 /// Splits `area` into `n` panels: one row for up to three, else a near-square grid, row by row.
 pub(crate) fn panels<DB: DrawingBackend>(

@@ -37,7 +37,7 @@ mod style;
 mod text_boxes;
 
 pub use error::PlotError;
-pub use figure::{Figure, Format, write_atomic};
+pub use figure::{Figure, Format};
 pub use figures::clusters::{ClusterFigure, Highlight};
 pub use figures::decay::DecayFigure;
 pub use figures::graph::GraphFigure;

@@ -5,6 +5,7 @@ use std::fmt::Display;
 
 use serde::{Deserialize, Serialize};
 use triseme_core::{LandmarkSeq, Pose, Registered, Registration};
+use triseme_util::stats::median;
 
 use crate::RegistrationError;
 use crate::gaps::fill_gaps;
@@ -379,7 +380,7 @@ impl Registrar {
             valid[t] = true;
         }
         // Frames whose pose fits the stable landmarks far worse than the others'.
-        let typical = median(residuals.iter().map(|&(_, r)| r).collect());
+        let typical = median(&mut residuals.iter().map(|&(_, r)| r).collect::<Vec<_>>()).unwrap_or(f64::NAN);
         let floor = OUTLIER_MIN_RESIDUAL * radius;
         let limit = (OUTLIER_RESIDUAL_FACTOR * typical).max(floor);
         for &(t, r) in &residuals {
@@ -466,14 +467,6 @@ pub const OUTLIER_REACH_FACTOR: f64 = 12.0;
 /// See [`OUTLIER_RESIDUAL_FACTOR`]: the floor, as a fraction of the reference's RMS radius.
 pub const OUTLIER_MIN_RESIDUAL: f64 = 0.25;
 
-fn median(mut v: Vec<f64>) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
-}
 
 /// The frames of `seq` (not missing) whose extent is implausible against the sequence's
 /// median extent ([`OUTLIER_EXTENT_FACTOR`]), in frame order.
@@ -499,7 +492,8 @@ fn extent_outliers(seq: &LandmarkSeq, stable: &[usize], cs: [f64; 3]) -> Vec<usi
         }
         extents.push((t, extent));
     }
-    let med = median(extents.iter().map(|&(_, e)| e).filter(|e| e.is_finite()).collect());
+    let med =
+        median(&mut extents.iter().map(|&(_, e)| e).filter(|e| e.is_finite()).collect::<Vec<_>>()).unwrap_or(f64::NAN);
     if !(med.is_finite() && med > 0.0) {
         return Vec::new();
     }

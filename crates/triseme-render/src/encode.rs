@@ -1,4 +1,4 @@
-//! PNG and animated GIF encoding, and atomic file writes.
+//! PNG and animated GIF encoding, written atomically.
 //!
 //! The GIF has one global palette for the whole animation, found by median cut over the colour
 //! histogram of every frame (exact when there are at most 256 colours; pure white and pure black
@@ -12,31 +12,16 @@
 use std::borrow::Cow;
 use std::collections::HashMap;
 use std::fs;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use crate::{RenderError, RgbImage};
 
-/// Writes `bytes` to `path` atomically: into a temporary file beside it, flushed, then renamed
-/// over `path`. A reader sees the old file or the new one, never half of one.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RenderError> {
-    let io = |source| RenderError::Io { path: path.to_path_buf(), source };
-    let name = path.file_name().ok_or_else(|| {
-        io(std::io::Error::new(std::io::ErrorKind::InvalidInput, "the path does not name a file"))
-    })?;
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let tmp = dir.join(format!(".{}.tmp{}", name.to_string_lossy(), std::process::id()));
-    let result = (|| {
-        let mut f = fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
-    }
-    result.map_err(io)
+/// Writes `bytes` to `path` atomically (`triseme_util::atomic`: a reader sees the old file or
+/// the new one, never half of one).
+fn write_file(path: &Path, bytes: &[u8]) -> Result<(), RenderError> {
+    triseme_util::atomic::write_atomic(path, bytes).map_err(|source| RenderError::Io { path: path.to_path_buf(), source })
 }
+
 
 /// Encodes an image as an 8-bit RGB PNG.
 pub fn encode_png(image: &RgbImage) -> Result<Vec<u8>, RenderError> {
@@ -55,7 +40,7 @@ pub fn encode_png(image: &RgbImage) -> Result<Vec<u8>, RenderError> {
 
 /// Writes one PNG atomically.
 pub fn write_png(path: &Path, image: &RgbImage) -> Result<(), RenderError> {
-    write_atomic(path, &encode_png(image)?)
+    write_file(path, &encode_png(image)?)
 }
 
 /// Writes `frames` as `dir/frame_0000.png`, `frame_0001.png`, ... (0-based, at least four
@@ -177,7 +162,7 @@ pub fn encode_gif(frames: &[RgbImage], fps: f64) -> Result<Vec<u8>, RenderError>
 
 /// Writes an animated GIF atomically (see [`encode_gif`]).
 pub fn write_gif(path: &Path, frames: &[RgbImage], fps: f64) -> Result<(), RenderError> {
-    write_atomic(path, &encode_gif(frames, fps)?)
+    write_file(path, &encode_gif(frames, fps)?)
 }
 
 /// The bounding box `[x0, x1) × [y0, y1)` of the indices that differ, or `None` when none do.

@@ -30,7 +30,7 @@ pub mod mediapipe;
 mod raster;
 mod scene;
 
-pub use encode::{encode_gif, encode_png, gif_delays, write_atomic, write_gif, write_png, write_png_folder};
+pub use encode::{encode_gif, encode_png, gif_delays, write_gif, write_png, write_png_folder};
 pub use error::RenderError;
 pub use image::RgbImage;
 pub use scene::{

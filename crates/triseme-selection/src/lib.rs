@@ -30,7 +30,8 @@ mod error;
 mod index;
 pub mod lattice;
 mod select;
-pub mod timing;
+/// The frame-timing convention; its one implementation lives in `triseme-util`.
+pub use triseme_util::timing;
 
 pub use candidates::{Candidate, CandidateOptions, CostTable, Tier, Unit, candidates};
 pub use concat::{CosineWithDistance, NegativeCosine};

@@ -4,6 +4,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 use triseme_core::{Phoneme, SubstitutionRule};
+use triseme_util::stats::median;
 
 use crate::{QuartetRule, SubstitutionError};
 
@@ -151,14 +152,15 @@ impl PcaDistanceRule {
                 quartet_costs.push(quartets.unrestricted_cost(a, b).expect("both phonemes have quartets"));
             }
         }
-        let median_distance = median(&mut distances);
+        // No common phoneme pair has no median: refused below like a zero one.
+        let median_distance = median(&mut distances).unwrap_or(0.0);
         if median_distance <= 0.0 {
             return Err(SubstitutionError::DegenerateNormalisation {
                 which: "mean-shape distance",
                 phonemes: common.len(),
             });
         }
-        let median_quartet = median(&mut quartet_costs);
+        let median_quartet = median(&mut quartet_costs).unwrap_or(0.0);
         if median_quartet <= 0.0 {
             return Err(SubstitutionError::DegenerateNormalisation {
                 which: "quartet distance",
@@ -227,10 +229,3 @@ fn euclidean(a: &[f64], b: &[f64]) -> f64 {
     2.0 * m * sum.sqrt()
 }
 
-/// The median of non-empty finite values (the mean of the two middle ones for an even count).
-fn median(values: &mut [f64]) -> f64 {
-    assert!(!values.is_empty(), "median of no values");
-    values.sort_by(f64::total_cmp);
-    let n = values.len();
-    if n % 2 == 1 { values[n / 2] } else { values[n / 2 - 1] / 2.0 + values[n / 2] / 2.0 }
-}

@@ -23,6 +23,7 @@ use std::f64::consts::PI;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use triseme_core::Matrix;
+use triseme_util::stats::dot;
 
 /// A configuration the star generator cannot use.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -213,9 +214,6 @@ fn sample(
     }
 }
 
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
 
 /// A standard normal deviate by Box–Muller (one of the pair; simple and reproducible).
 fn normal(rng: &mut ChaCha8Rng) -> f64 {

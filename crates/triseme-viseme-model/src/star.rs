@@ -4,6 +4,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use triseme_core::Matrix;
+use triseme_util::stats::{dot, quantile};
 
 use crate::VisemeModelError;
 
@@ -675,18 +676,6 @@ fn kmeans_run(dirs: &[Vec<f64>], k: usize, rng: &mut ChaCha8Rng) -> (f64, Vec<us
     (cost, labels)
 }
 
-/// The `q`-quantile (0..=1) by linear interpolation between order statistics.
-pub(crate) fn quantile(values: &[f64], q: f64) -> f64 {
-    if values.is_empty() {
-        return f64::NAN;
-    }
-    let mut v = values.to_vec();
-    v.sort_by(f64::total_cmp);
-    let pos = q.clamp(0.0, 1.0) * (v.len() - 1) as f64;
-    let lo = pos.floor() as usize;
-    let hi = pos.ceil() as usize;
-    v[lo] + (v[hi] - v[lo]) * (pos - lo as f64)
-}
 
 fn mean_rows<'a>(rows: impl Iterator<Item = &'a [f64]>, dim: usize) -> Vec<f64> {
     let mut acc = vec![0.0; dim];
@@ -713,9 +702,6 @@ fn scale(a: &[f64], s: f64) -> Vec<f64> {
     a.iter().map(|x| x * s).collect()
 }
 
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
 
 fn norm2(a: &[f64]) -> f64 {
     dot(a, a)

@@ -115,26 +115,9 @@ fn std_dev(a: &[f64]) -> f64 {
     (a.iter().map(|x| (x - m).powi(2)).sum::<f64>() / n).sqrt()
 }
 
-/// Pearson correlation over the common length of `a` and `b` (NaN for fewer than two points or
-/// a constant series); the evaluation's and the character validation's one copy.
-pub(crate) fn pearson(a: &[f64], b: &[f64]) -> f64 {
-    let len = a.len().min(b.len());
-    let (a, b) = (&a[..len], &b[..len]);
-    let n = len as f64;
-    if len < 2 {
-        return f64::NAN;
-    }
-    let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
-    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
-    for (x, y) in a.iter().zip(b) {
-        sab += (x - ma) * (y - mb);
-        saa += (x - ma).powi(2);
-        sbb += (y - mb).powi(2);
-    }
-    // A constant series (up to rounding in its mean) has no correlation.
-    let flat = |ss: f64, m: f64| ss <= 1e-24 * n * m.abs().max(1.0).powi(2);
-    if flat(saa, ma) || flat(sbb, mb) { f64::NAN } else { sab / (saa * sbb).sqrt() }
-}
+/// Pearson correlation (the evaluation's and the character validation's; one implementation,
+/// in `triseme-util`).
+pub(crate) use triseme_util::stats::pearson;
 
 /// An utterance's name and per-method sums.
 type UtteranceSums = (String, BTreeMap<String, Sums>);

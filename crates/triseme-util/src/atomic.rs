@@ -2,8 +2,9 @@
 //! into place, so a reader never sees a partial file and a failed write leaves any existing
 //! file untouched.
 //!
-//! Every writer in this crate that takes a path goes through [`write_with`]; other crates
-//! should use it too for their outputs (model bundles, exports).
+//! Every writer of the project that takes a path goes through [`write_with`] (or
+//! [`write_atomic`] for bytes in hand): the readers and exporters of `triseme-formats` (which
+//! re-exports this module), the model bundle, the renders, the figures and the xtask.
 
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -81,7 +82,7 @@ pub fn in_flight() -> Vec<PathBuf> {
 /// # use std::io::Write;
 /// let dir = tempfile::tempdir().unwrap();
 /// let path = dir.path().join("out.txt");
-/// triseme_formats::atomic::write_with(&path, |w| w.write_all(b"hello\n")).unwrap();
+/// triseme_util::atomic::write_with(&path, |w| w.write_all(b"hello\n")).unwrap();
 /// assert_eq!(std::fs::read(&path).unwrap(), b"hello\n");
 /// ```
 pub fn write_with<F>(path: &Path, write: F) -> io::Result<()>
@@ -89,6 +90,11 @@ where
     F: FnOnce(&mut dyn Write) -> io::Result<()>,
 {
     try_write_with(path, write)
+}
+
+/// Writes `bytes` to `path` atomically ([`write_with`]).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    write_with(path, |w| w.write_all(bytes))
 }
 
 /// Like [`write_with`], for closures that fail with their own error type (anything an

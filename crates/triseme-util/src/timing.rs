@@ -1,4 +1,5 @@
-//! The frame timing convention shared by the database and (through it) the animation stage.
+//! The frame timing convention shared by the database (`triseme_selection::timing` re-exports
+//! this module), the animation's `Timeline` and the facade.
 //!
 //! Frame `f` of a trajectory recorded at `fps` frames per second covers the time span
 //! `[f / fps, (f + 1) / fps)`; its *sample time* is the frame centre `(f + 0.5) / fps`.
