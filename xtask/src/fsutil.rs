@@ -12,7 +12,8 @@ use anyhow::{Context, Result, bail};
 pub fn write_output(path: &Path, bytes: &[u8]) -> Result<()> {
     let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
     fs::create_dir_all(dir).with_context(|| format!("cannot create directory {}", dir.display()))?;
-    triseme_util::atomic::write_atomic(path, bytes).with_context(|| format!("cannot write {}", path.display()))
+    triseme_util::atomic::write_atomic(path, bytes)
+        .with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// A fresh directory under the system temporary directory, removed (with its content) on drop.

@@ -33,9 +33,18 @@ pub fn run(mut args: Args) -> Result<ExitCode> {
     args.finish()?;
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let mut command = Command::new(cargo);
-    command
-        .current_dir(workspace_root())
-        .args(["test", "--release", "--locked", "-p", "triseme-cli", "--test", "it", "--", "--exact", TEST]);
+    command.current_dir(workspace_root()).args([
+        "test",
+        "--release",
+        "--locked",
+        "-p",
+        "triseme-cli",
+        "--test",
+        "it",
+        "--",
+        "--exact",
+        TEST,
+    ]);
     if update {
         command.env("TRISEME_GOLDEN_UPDATE", "1");
     }

@@ -22,12 +22,14 @@ struct DenseBasis {
 }
 
 impl LinearBasis for DenseBasis {
-    fn project(&self, x: &[f64]) -> Vec<f64> {
+    type Error = std::convert::Infallible;
+
+    fn project(&self, x: &[f64]) -> Result<Vec<f64>, Self::Error> {
         let d = self.mean.len();
-        (0..K).map(|j| (0..d).map(|i| self.axes[j * d + i] * (x[i] - self.mean[i])).sum()).collect()
+        Ok((0..K).map(|j| (0..d).map(|i| self.axes[j * d + i] * (x[i] - self.mean[i])).sum()).collect())
     }
 
-    fn reconstruct(&self, c: &[f64]) -> Vec<f64> {
+    fn reconstruct(&self, c: &[f64]) -> Result<Vec<f64>, Self::Error> {
         let d = self.mean.len();
         let mut out = self.mean.clone();
         for (j, &cj) in c.iter().enumerate() {
@@ -35,7 +37,7 @@ impl LinearBasis for DenseBasis {
                 *o += cj * a;
             }
         }
-        out
+        Ok(out)
     }
 }
 

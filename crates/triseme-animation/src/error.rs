@@ -272,4 +272,13 @@ pub enum AnimationError {
         /// What the basis returned.
         actual: usize,
     },
+    /// The linear basis refused a frame's coefficients (its own error, as text: this enum is
+    /// `Clone + PartialEq`).
+    #[error("frame {frame}: the linear basis cannot reconstruct it: {reason}")]
+    Basis {
+        /// Frame index.
+        frame: usize,
+        /// The basis's error message.
+        reason: String,
+    },
 }

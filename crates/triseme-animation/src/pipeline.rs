@@ -41,9 +41,9 @@ impl Default for AnimationParams {
 /// Renders `composition` over its alignment at `params.fps` ([`Timeline::covering`]), filters
 /// the coefficients, reconstructs the full face through `basis` and `face`, and adds the
 /// expression `uses` from `library`. The result keeps the filtered coefficients.
-pub fn animate(
+pub fn animate<B: LinearBasis + ?Sized>(
     composition: &Composition<'_>,
-    basis: &dyn LinearBasis,
+    basis: &B,
     face: &FaceLayout<'_>,
     params: &AnimationParams,
     library: &[Expression],

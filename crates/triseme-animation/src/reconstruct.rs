@@ -63,9 +63,9 @@ impl FaceLayout<'_> {
 /// points from `basis.reconstruct(row)`, all other points at `face.mean_face`. Coefficients
 /// must be finite and of the basis's dimension `k` (the facade pairs them); a basis output of
 /// the wrong length or a non-finite vertex is an error.
-pub fn reconstruct(
+pub fn reconstruct<B: LinearBasis + ?Sized>(
     coefficients: &Matrix,
-    basis: &dyn LinearBasis,
+    basis: &B,
     face: &FaceLayout<'_>,
 ) -> Result<LandmarkSeq, AnimationError> {
     face.validate()?;
@@ -82,7 +82,8 @@ pub fn reconstruct(
     let width = face.mean_face.len();
     let mut data = Vec::with_capacity(frames * width);
     for (frame, row) in coefficients.iter_rows().enumerate() {
-        let region = basis.reconstruct(row);
+        let region =
+            basis.reconstruct(row).map_err(|e| AnimationError::Basis { frame, reason: e.to_string() })?;
         if region.len() != 3 * face.region.len() {
             return Err(AnimationError::BasisOutput {
                 frame,

@@ -1,7 +1,7 @@
 //! The options that say how to read an alignment file written by another tool (issue 13):
 //! which tier, whose speech, which label set, which utterance of a master label file.
 
-use triseme_formats::{LabelChoice, ReadOptions, TierChoice};
+use triseme::stages::formats::{LabelChoice, ReadOptions, TierChoice};
 
 /// How `--alignment` is read (flattened into the commands that read one).
 #[derive(clap::Args, Debug, Clone, Default)]

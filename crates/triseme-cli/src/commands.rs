@@ -40,11 +40,11 @@ pub(crate) fn synth(args: SynthArgs, bars: &Bars) -> Result<()> {
         args.max_frames,
     )?;
     if let Some(path) = &args.timing {
-        triseme_formats::write_alignment_textgrid(
+        triseme::stages::formats::write_alignment_textgrid(
             path,
             &phones,
             words.as_deref(),
-            triseme_formats::TextGridFormat::Long,
+            triseme::stages::formats::TextGridFormat::Long,
         )?;
     }
     let synth = Synthesizer::new(&model, args.rule)?;
@@ -278,7 +278,11 @@ pub(crate) fn eval(args: EvalArgs, bars: &Bars) -> Result<()> {
     print_stdout(&out)?;
     if let Some(path) = &args.json {
         let text = serde_json::to_string_pretty(&report)? + "\n";
-        about(triseme_formats::atomic::write_with(path, |w| w.write_all(text.as_bytes())), "writing", path)?;
+        about(
+            triseme::stages::formats::atomic::write_with(path, |w| w.write_all(text.as_bytes())),
+            "writing",
+            path,
+        )?;
     }
     Ok(())
 }
@@ -341,7 +345,7 @@ pub(crate) fn embed(cmd: EmbedCommand, bars: &Bars) -> Result<()> {
     let (input, output) = match &cmd {
         EmbedCommand::Lle { input, output, .. } | EmbedCommand::Pca { input, output, .. } => (input, output),
     };
-    let array = triseme_formats::read_npy(input)?;
+    let array = triseme::stages::formats::read_npy(input)?;
     let dtype = array.dtype();
     let points =
         array.into_matrix().with_context(|| format!("{}: expected an N×D array", input.display()))?;
@@ -349,17 +353,24 @@ pub(crate) fn embed(cmd: EmbedCommand, bars: &Bars) -> Result<()> {
     let (result, what) = match cmd {
         EmbedCommand::Lle { neighbors, dim, reg, .. } => {
             bars.stage("LLE", None);
-            let lle = triseme_lle::LleParams { neighbors, dim, reg, ..triseme_lle::LleParams::default() }
-                .validate()?;
+            let lle = triseme::stages::lle::LleParams {
+                neighbors,
+                dim,
+                reg,
+                ..triseme::stages::lle::LleParams::default()
+            }
+            .validate()?;
             let fit = lle.fit(&points).with_context(|| format!("LLE of {}", input.display()))?;
             let coordinates = triseme_core::Embedded::coordinates(&fit).clone();
             (coordinates, format!("LLE ({:?})", fit.report().solver))
         }
         EmbedCommand::Pca { dim, .. } => {
             bars.stage("PCA", None);
-            let pca =
-                triseme_pca::Pca::fit_matrix(&triseme_pca::PcaParams { components: dim, every: 1 }, &points)
-                    .with_context(|| format!("PCA of {}", input.display()))?;
+            let pca = triseme::stages::pca::Pca::fit_matrix(
+                &triseme::stages::pca::PcaParams { components: dim, every: 1 },
+                &points,
+            )
+            .with_context(|| format!("PCA of {}", input.display()))?;
             let explained: f64 = pca.explained_variance_ratio().iter().sum();
             (
                 pca.project_all(points.iter_rows())?,
@@ -370,10 +381,12 @@ pub(crate) fn embed(cmd: EmbedCommand, bars: &Bars) -> Result<()> {
     bars.finish();
     let shape = [result.rows(), result.cols()];
     match dtype {
-        triseme_formats::NpyDtype::F64 => triseme_formats::write_npy_f64(output, &shape, result.as_slice())?,
+        triseme::stages::formats::NpyDtype::F64 => {
+            triseme::stages::formats::write_npy_f64(output, &shape, result.as_slice())?
+        }
         _ => {
             let data: Vec<f32> = result.as_slice().iter().map(|&v| v as f32).collect();
-            triseme_formats::write_npy_f32(output, &shape, &data)?
+            triseme::stages::formats::write_npy_f32(output, &shape, &data)?
         }
     }
     bars.note(&format!(
@@ -422,11 +435,11 @@ pub(crate) fn demo(out: &Path, corpus_dir: &Path, text: &str, bars: &Bars) -> Re
     triseme_view::write_page(&page, &glb, None, text)?;
     written.push(("a page that plays it (open in a browser; works offline)".into(), page));
     let timing = out.join("sentence.TextGrid");
-    triseme_formats::write_alignment_textgrid(
+    triseme::stages::formats::write_alignment_textgrid(
         &timing,
         &timed.alignment,
         Some(&timed.words),
-        triseme_formats::TextGridFormat::Long,
+        triseme::stages::formats::TextGridFormat::Long,
     )?;
     written.push(("its timing (words, phones)".into(), timing));
     if let Some(triangles) = &model.triangles {

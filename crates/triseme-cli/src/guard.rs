@@ -40,7 +40,7 @@ pub(crate) fn install_signal_cleanup() {
     };
     std::thread::spawn(move || {
         if let Some(signal) = signals.forever().next() {
-            let removed = triseme_formats::atomic::remove_in_flight();
+            let removed = triseme::stages::formats::atomic::remove_in_flight();
             let name = if signal == SIGINT { "SIGINT" } else { "SIGTERM" };
             eprintln!(
                 "\ninterrupted ({name}): {removed} unfinished output(s) removed, earlier files left as they were"
@@ -129,7 +129,7 @@ fn plain_output(output: &Path, what: &str) -> Result<()> {
         if meta.is_dir() {
             bail!("{}: this is a folder, but {what} is a file; give a file name", output.display());
         }
-        if let Some(kind) = triseme_formats::limits::not_a_file(&meta) {
+        if let Some(kind) = triseme::stages::formats::limits::not_a_file(&meta) {
             bail!("{}: {kind}, not a regular file; write {what} to a file", output.display());
         }
     }
@@ -167,7 +167,7 @@ fn animation_output(output: &Path) -> Result<()> {
             }
             Ok(())
         }
-        Ok(meta) => match triseme_formats::limits::not_a_file(&meta) {
+        Ok(meta) => match triseme::stages::formats::limits::not_a_file(&meta) {
             Some(kind) => {
                 bail!("{}: {kind}, not a regular file; write the animation to a file", output.display())
             }

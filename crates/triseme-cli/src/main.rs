@@ -245,7 +245,7 @@ struct SynthArgs {
     average: Option<usize>,
     /// Apply an expression: NAME:INTENSITY@START-END (seconds); repeatable.
     #[arg(long = "expression", value_parser = triseme::synth::parse_expression_use)]
-    expressions: Vec<triseme_animation::ExpressionUse>,
+    expressions: Vec<triseme::stages::animation::ExpressionUse>,
     /// Refuse timings longer than this many output frames (memory is sized before synthesis).
     #[arg(long, default_value_t = guard::DEFAULT_MAX_FRAMES)]
     max_frames: usize,
@@ -456,14 +456,15 @@ fn run(cli: Cli) -> Result<()> {
             print_stdout(&out)?;
         }
         Command::Render { animation, topology, output, side_by_side, fps } => {
-            let mesh = triseme_formats::read_obj(&topology)?;
-            let anim = triseme_formats::read_npy_landmarks(&animation)?;
-            let truth = side_by_side.as_deref().map(triseme_formats::read_npy_landmarks).transpose()?;
+            let mesh = triseme::stages::formats::read_obj(&topology)?;
+            let anim = triseme::stages::formats::read_npy_landmarks(&animation)?;
+            let truth =
+                side_by_side.as_deref().map(triseme::stages::formats::read_npy_landmarks).transpose()?;
             triseme::preview::write(
                 &mesh.triangles,
                 &anim,
                 truth.as_ref(),
-                triseme_render::Convention::GRID,
+                triseme::stages::render::Convention::GRID,
                 fps,
                 &output,
             )?;
@@ -471,11 +472,11 @@ fn run(cli: Cli) -> Result<()> {
         }
         Command::Align { audio, transcript, output } => {
             let aligned = triseme::audio::align_file(&audio, &transcript)?;
-            triseme_formats::write_alignment_textgrid(
+            triseme::stages::formats::write_alignment_textgrid(
                 &output,
                 &aligned.alignment,
                 Some(&aligned.words),
-                triseme_formats::TextGridFormat::Long,
+                triseme::stages::formats::TextGridFormat::Long,
             )?;
             triseme::Progress::note(
                 &bars,
@@ -516,7 +517,7 @@ fn main() -> ExitCode {
     guard::install_signal_cleanup();
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(_) if triseme_formats::atomic::interrupted() => {
+        Err(_) if triseme::stages::formats::atomic::interrupted() => {
             // The SIGINT/SIGTERM handler removed this write's temporary and is about to exit
             // with 128 + the signal; the write's own error is a consequence, not news.
             std::thread::sleep(std::time::Duration::from_secs(5));

@@ -21,7 +21,7 @@ pub(crate) struct TimingSource<'a> {
     pub guess_unknown: bool,
     /// How to read the alignment (`--tier`, `--speaker`, `--labels`, `--utterance`); `None`:
     /// the configured phone tier, labels detected.
-    pub read: Option<triseme_formats::ReadOptions>,
+    pub read: Option<triseme::stages::formats::ReadOptions>,
 }
 
 impl TimingSource<'_> {
@@ -118,7 +118,7 @@ pub(crate) fn retarget(args: RetargetArgs, bars: &Bars) -> Result<()> {
     let config = model.config()?;
     let fps = args.fps.unwrap_or(config.corpus.fps);
     let animation = if let Some(path) = &args.animation {
-        let landmarks = triseme_formats::read_npy_landmarks(path)?;
+        let landmarks = triseme::stages::formats::read_npy_landmarks(path)?;
         let name = path.display().to_string();
         let frames = model.registrar.register_named(&name, &landmarks).map_err(triseme::Error::from)?.frames;
         (triseme_core::Animation { fps, frames, coefficients: None }, 0.0)

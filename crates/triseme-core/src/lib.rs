@@ -9,6 +9,7 @@
 mod alignment;
 mod labels;
 mod matrix;
+pub mod mesh;
 mod phoneme;
 mod quartet;
 mod traits;

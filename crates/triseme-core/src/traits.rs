@@ -3,7 +3,8 @@
 //! Each trait has one or two required methods; everything else is provided. A stage crate
 //! implements one of these and depends on nothing but `triseme-core`, so a developer can swap
 //! a registration, an embedding, a substitution rule or a selector without touching the rest.
-//! Errors are associated types: each implementation keeps its own `thiserror` enum.
+//! Errors are associated types: each implementation keeps its own `thiserror` enum, and every
+//! method that can fail on its input returns a `Result` (no NaN or panic as an error channel).
 
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -75,10 +76,12 @@ pub trait Registration {
 
 /// A linear model of shape vectors (PCA is one implementation): coefficients ↔ vectors.
 pub trait LinearBasis {
+    /// This basis's error type (a vector of the wrong length, a non-finite value).
+    type Error: StageError;
     /// The coefficients of shape vector `x`.
-    fn project(&self, x: &[f64]) -> Vec<f64>;
+    fn project(&self, x: &[f64]) -> Result<Vec<f64>, Self::Error>;
     /// The shape vector with coefficients `coefficients`.
-    fn reconstruct(&self, coefficients: &[f64]) -> Vec<f64>;
+    fn reconstruct(&self, coefficients: &[f64]) -> Result<Vec<f64>, Self::Error>;
 
     /// `(coefficients, vector length)` when the basis knows them, so callers can check
     /// shapes before projecting or reconstructing.
@@ -89,10 +92,12 @@ pub trait LinearBasis {
 
 /// A fitted embedding: coordinates of its training points, and a map for new points.
 pub trait Embedded {
+    /// This embedding's error type for placing a point (wrong length, non-finite values).
+    type Error: StageError;
     /// One row of embedding coordinates per training point.
     fn coordinates(&self) -> &Matrix;
     /// Embedding coordinates of a point that was not in the training set (out of sample).
-    fn place(&self, point: &[f64]) -> Vec<f64>;
+    fn place(&self, point: &[f64]) -> Result<Vec<f64>, Self::Error>;
 }
 
 /// A (possibly nonlinear) dimension reduction: LLE in the paper, PCA as its comparison.

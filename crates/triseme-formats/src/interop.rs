@@ -568,27 +568,10 @@ fn choose_named(tiers: Vec<RawTier>, choice: &TierChoice, origin: &str) -> Resul
 /// durations to 10 ms) and resolved by moving the boundary; a larger one is an error.
 pub const ROUNDING_OVERLAP: f64 = 0.02;
 
-/// Maps the labels of `raw`, fills gaps and the time before the first label with silence.
-pub(crate) fn build(
-    raw: RawTier,
-    origin: &str,
-    format: SourceFormat,
-    labels: LabelChoice,
-) -> Result<ReadAlignment, FormatError> {
-    let where_ = |i: usize| -> String {
-        let l = &raw.labels[i];
-        let tier = raw.name.as_ref().map(|n| format!("tier {n:?} ")).unwrap_or_default();
-        format!("{tier}{} {} ({:.3}-{:.3} s)", raw.unit, i + 1, l.start, l.end)
-    };
-    let err_at = |i: usize, kind: FormatErrorKind| FormatError::new(origin, raw.labels[i].line, kind);
-    if raw.labels.is_empty() {
-        let what = raw.name.as_ref().map(|n| format!("tier {n:?}")).unwrap_or_else(|| "the file".to_owned());
-        return Err(FormatError::new(
-            origin,
-            None,
-            FormatErrorKind::UnknownFormat { detail: format!("{what} has no timed phone labels") },
-        ));
-    }
+/// The label set of `raw`'s labels: the forced one, or the first that maps every label
+/// (`detected`); when none does, the one that maps the most, with the message for the labels
+/// it cannot map (`partial`).
+fn choose_label_set(raw: &RawTier, labels: LabelChoice) -> (LabelSet, bool, Option<String>) {
     let mapped = |s: LabelSet| raw.labels.iter().filter(|l| s.parse(&l.label).is_ok()).count();
     // In auto mode, when no set maps every label: how far each got, for the message.
     let mut partial: Option<String> = None;
@@ -621,6 +604,31 @@ pub(crate) fn build(
             }
         }
     };
+    (set, detected, partial)
+}
+
+/// Maps the labels of `raw`, fills gaps and the time before the first label with silence.
+pub(crate) fn build(
+    raw: RawTier,
+    origin: &str,
+    format: SourceFormat,
+    labels: LabelChoice,
+) -> Result<ReadAlignment, FormatError> {
+    let where_ = |i: usize| -> String {
+        let l = &raw.labels[i];
+        let tier = raw.name.as_ref().map(|n| format!("tier {n:?} ")).unwrap_or_default();
+        format!("{tier}{} {} ({:.3}-{:.3} s)", raw.unit, i + 1, l.start, l.end)
+    };
+    let err_at = |i: usize, kind: FormatErrorKind| FormatError::new(origin, raw.labels[i].line, kind);
+    if raw.labels.is_empty() {
+        let what = raw.name.as_ref().map(|n| format!("tier {n:?}")).unwrap_or_else(|| "the file".to_owned());
+        return Err(FormatError::new(
+            origin,
+            None,
+            FormatErrorKind::UnknownFormat { detail: format!("{what} has no timed phone labels") },
+        ));
+    }
+    let (set, detected, partial) = choose_label_set(&raw, labels);
     let mut segments: Vec<PhoneSegment> = Vec::with_capacity(raw.labels.len());
     let mut index_of: Vec<usize> = Vec::with_capacity(raw.labels.len());
     let mut noise: Vec<NoiseSpan> = Vec::new();

@@ -410,7 +410,6 @@ impl TryFrom<ModelData> for DurationModel {
     }
 }
 
-
 fn phoneme_index(p: Phoneme) -> usize {
     Phoneme::ALL.iter().position(|&q| q == p).unwrap_or(0)
 }

@@ -223,14 +223,16 @@ impl LleEmbedding {
 }
 
 impl Embedded for LleEmbedding {
+    type Error = LleError;
+
     fn coordinates(&self) -> &Matrix {
         &self.coordinates
     }
 
-    /// [`LleEmbedding::try_place`]; since the trait cannot return an error, a point of the
-    /// wrong length or with non-finite values gets NaN coordinates (use `try_place` to see why).
-    fn place(&self, point: &[f64]) -> Vec<f64> {
-        self.try_place(point).unwrap_or_else(|_| vec![f64::NAN; self.coordinates.cols()])
+    /// [`LleEmbedding::try_place`]: a point of the wrong length or with non-finite values is an
+    /// error.
+    fn place(&self, point: &[f64]) -> Result<Vec<f64>, LleError> {
+        self.try_place(point)
     }
 }
 

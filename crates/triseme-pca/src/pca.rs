@@ -438,15 +438,16 @@ fn dot(c: &[f64], x: &[f64], mean: &[f64]) -> f64 {
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
-/// The trait view. `LinearBasis` has no error channel, so a vector of the wrong length or a
-/// non-finite value **panics** here; callers handling user data use [`Pca::try_project`] and
-/// [`Pca::try_reconstruct`].
+/// The trait view: [`Pca::try_project`] and [`Pca::try_reconstruct`] (a vector of the wrong
+/// length or a non-finite value is a [`PcaError`]).
 impl LinearBasis for Pca {
-    fn project(&self, x: &[f64]) -> Vec<f64> {
-        self.try_project(x).unwrap_or_else(|e| panic!("Pca::project: {e}"))
+    type Error = PcaError;
+
+    fn project(&self, x: &[f64]) -> Result<Vec<f64>, PcaError> {
+        self.try_project(x)
     }
 
-    fn reconstruct(&self, coefficients: &[f64]) -> Vec<f64> {
-        self.try_reconstruct(coefficients).unwrap_or_else(|e| panic!("Pca::reconstruct: {e}"))
+    fn reconstruct(&self, coefficients: &[f64]) -> Result<Vec<f64>, PcaError> {
+        self.try_reconstruct(coefficients)
     }
 }

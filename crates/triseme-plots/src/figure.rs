@@ -143,7 +143,6 @@ fn encode_png(w: u32, h: u32, rgb: &[u8]) -> Result<Vec<u8>, PlotError> {
     Ok(out)
 }
 
-
 /// Splits `area` into `n` panels: one row for up to three, else a near-square grid, row by row.
 pub(crate) fn panels<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,

@@ -467,7 +467,6 @@ pub const OUTLIER_REACH_FACTOR: f64 = 12.0;
 /// See [`OUTLIER_RESIDUAL_FACTOR`]: the floor, as a fraction of the reference's RMS radius.
 pub const OUTLIER_MIN_RESIDUAL: f64 = 0.25;
 
-
 /// The frames of `seq` (not missing) whose extent is implausible against the sequence's
 /// median extent ([`OUTLIER_EXTENT_FACTOR`]), in frame order.
 fn extent_outliers(seq: &LandmarkSeq, stable: &[usize], cs: [f64; 3]) -> Vec<usize> {
@@ -492,8 +491,8 @@ fn extent_outliers(seq: &LandmarkSeq, stable: &[usize], cs: [f64; 3]) -> Vec<usi
         }
         extents.push((t, extent));
     }
-    let med =
-        median(&mut extents.iter().map(|&(_, e)| e).filter(|e| e.is_finite()).collect::<Vec<_>>()).unwrap_or(f64::NAN);
+    let med = median(&mut extents.iter().map(|&(_, e)| e).filter(|e| e.is_finite()).collect::<Vec<_>>())
+        .unwrap_or(f64::NAN);
     if !(med.is_finite() && med > 0.0) {
         return Vec::new();
     }

@@ -19,9 +19,9 @@ use crate::{RenderError, RgbImage};
 /// Writes `bytes` to `path` atomically (`triseme_util::atomic`: a reader sees the old file or
 /// the new one, never half of one).
 fn write_file(path: &Path, bytes: &[u8]) -> Result<(), RenderError> {
-    triseme_util::atomic::write_atomic(path, bytes).map_err(|source| RenderError::Io { path: path.to_path_buf(), source })
+    triseme_util::atomic::write_atomic(path, bytes)
+        .map_err(|source| RenderError::Io { path: path.to_path_buf(), source })
 }
-
 
 /// Encodes an image as an 8-bit RGB PNG.
 pub fn encode_png(image: &RgbImage) -> Result<Vec<u8>, RenderError> {

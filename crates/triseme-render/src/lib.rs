@@ -26,14 +26,15 @@ mod encode;
 mod error;
 mod font;
 mod image;
-pub mod mediapipe;
+/// The triangles not dropped by a landmark set (`triseme_core::mesh`).
+pub use triseme_core::mesh::drop_triangles_within;
+/// FaceMesh's opening contours (`triseme_core::mesh::mediapipe`, shared with the `.glb` export),
+/// for [`RenderOptions::drop_within`].
+pub use triseme_core::mesh::mediapipe;
 mod raster;
 mod scene;
 
 pub use encode::{encode_gif, encode_png, gif_delays, write_gif, write_png, write_png_folder};
 pub use error::RenderError;
 pub use image::RgbImage;
-pub use scene::{
-    Convention, Layout, RenderInput, RenderOptions, Renderer, Shading, View, drop_triangles_within,
-    render_frames,
-};
+pub use scene::{Convention, Layout, RenderInput, RenderOptions, Renderer, Shading, View, render_frames};

@@ -2,6 +2,7 @@
 //! auto-framing, shading, layout and labels.
 
 use triseme_core::LandmarkSeq;
+use triseme_core::mesh::drop_triangles_within;
 
 use crate::font::{self, HEIGHT};
 use crate::raster::{Canvas, ScreenVertex};
@@ -162,17 +163,6 @@ pub struct RenderInput<'a> {
 const WHITE: [u8; 3] = [255, 255, 255];
 const INK: [u8; 3] = [0, 0, 0];
 const GRID_LINE: [u8; 3] = [210, 210, 210];
-
-/// The triangles not dropped by `drop_within` (those with a corner outside the set), in order.
-pub fn drop_triangles_within(triangles: &[[usize; 3]], drop_within: &[usize]) -> Vec<[usize; 3]> {
-    let max = drop_within.iter().copied().max().map_or(0, |m| m + 1);
-    let mut mask = vec![false; max];
-    for &i in drop_within {
-        mask[i] = true;
-    }
-    let inside = |i: usize| mask.get(i).copied().unwrap_or(false);
-    triangles.iter().copied().filter(|t| !t.iter().all(|&i| inside(i))).collect()
-}
 
 fn invalid(name: &'static str, value: impl std::fmt::Display, reason: &'static str) -> RenderError {
     RenderError::InvalidOption { name, value: value.to_string(), reason }

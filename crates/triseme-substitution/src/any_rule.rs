@@ -21,13 +21,16 @@ pub enum AnyRule {
 }
 
 impl AnyRule {
-    /// A short name for reports: `quartet`, `pca-distance`, `viseme-class` or `exact-match`.
+    /// A short name for reports: `quartet`, `pca`, `classes` or `exact`, the names the CLI
+    /// (`--rule`), the facade's `RuleKind`, the evaluation reports and the docs use. (Before
+    /// issue 12 this said `pca-distance`, `viseme-class`, `exact-match`; those names were never
+    /// written to a file or accepted as input.)
     pub fn name(&self) -> &'static str {
         match self {
             AnyRule::Quartet(_) => "quartet",
-            AnyRule::PcaDistance(_) => "pca-distance",
-            AnyRule::VisemeClass(_) => "viseme-class",
-            AnyRule::ExactMatch(_) => "exact-match",
+            AnyRule::PcaDistance(_) => "pca",
+            AnyRule::VisemeClass(_) => "classes",
+            AnyRule::ExactMatch(_) => "exact",
         }
     }
 }

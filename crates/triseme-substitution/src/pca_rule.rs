@@ -228,4 +228,3 @@ fn euclidean(a: &[f64], b: &[f64]) -> f64 {
     let sum: f64 = half.iter().map(|d| (d / m) * (d / m)).sum();
     2.0 * m * sum.sqrt()
 }
-

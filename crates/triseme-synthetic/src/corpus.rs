@@ -286,22 +286,36 @@ fn path(a: StarPoint, b: StarPoint, u: f64) -> StarPoint {
     }
 }
 
-/// Generates the corpus.
-pub fn generate(cfg: &CorpusConfig) -> Result<Vec<SyntheticUtterance>, CorpusError> {
-    let inventory = cfg.validate()?;
-    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+/// Durations for `phones` (silences 0.3–0.9 s, 10 % of phones 30 ms, the rest 60–180 ms, in
+/// whole milliseconds), with the final silence running to the end of the last whole frame:
+/// `(segments, frames, duration)`.
+fn timed_segments(phones: &[Phoneme], fps: f64, rng: &mut ChaCha8Rng) -> (Vec<PhoneSegment>, usize, f64) {
+    let mut segments = Vec::with_capacity(phones.len());
+    let mut t = 0.0;
+    for (i, &p) in phones.iter().enumerate() {
+        let d = if p.is_silence() {
+            if i == 0 { rng.random_range(0.3..0.8) } else { rng.random_range(0.4..0.9) }
+        } else if rng.random::<f64>() < 0.1 {
+            0.03
+        } else {
+            rng.random_range(0.06..0.18)
+        };
+        let d = (d * 1000.0f64).round() / 1000.0;
+        segments.push(PhoneSegment { phoneme: p, start: t, end: t + d });
+        t += d;
+    }
+    // The motion covers whole frames; the final silence runs to the last frame's end.
+    let frames = (t * fps).ceil() as usize;
+    let duration = frames as f64 / fps;
+    if let Some(last) = segments.last_mut() {
+        last.end = duration;
+    }
+    (segments, frames, duration)
+}
 
-    // Per phoneme: tip fractions, scaled so the largest total is 1.
-    let mut speakers: Vec<Phoneme> = inventory.clone();
-    speakers.push(Phoneme::SIL);
-    let raw: Vec<[f64; 4]> =
-        speakers.iter().map(|&p| raw_fractions(cfg.table.get(p).map_or([0; 4], |q| q.digits()))).collect();
-    let scale = raw.iter().map(|f| f.iter().sum::<f64>()).fold(0.0, f64::max);
-    let fractions: Vec<[f64; 4]> =
-        raw.iter().map(|f| f.map(|x| if scale > 0.0 { x / scale } else { 0.0 })).collect();
-    let mut counts: Vec<[usize; 5]> = vec![[0; 5]; speakers.len()]; // 4 tips + centre
-    let mut seen: Vec<usize> = vec![0; speakers.len()];
-
+/// Per branch, the displacement (cm) of every vertex at the branch's tip: the lip modes in
+/// pixels, spread to every vertex with a Gaussian fall-off around the lips.
+fn displacement_fields(cfg: &CorpusConfig) -> Vec<Vec<[f64; 3]>> {
     // Lip modes in pixels, spread to every vertex with a Gaussian fall-off around the lips.
     let modes = lip_modes();
     let max_disp = modes
@@ -332,7 +346,7 @@ pub fn generate(cfg: &CorpusConfig) -> Result<Vec<SyntheticUtterance>, CorpusErr
         })
         .collect();
     // Per branch, per vertex displacement (cm) at the tip.
-    let fields: Vec<Vec<[f64; 3]>> = modes
+    modes
         .iter()
         .map(|m| {
             weights
@@ -348,7 +362,26 @@ pub fn generate(cfg: &CorpusConfig) -> Result<Vec<SyntheticUtterance>, CorpusErr
                 })
                 .collect()
         })
-        .collect();
+        .collect()
+}
+
+/// Generates the corpus.
+pub fn generate(cfg: &CorpusConfig) -> Result<Vec<SyntheticUtterance>, CorpusError> {
+    let inventory = cfg.validate()?;
+    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+
+    // Per phoneme: tip fractions, scaled so the largest total is 1.
+    let mut speakers: Vec<Phoneme> = inventory.clone();
+    speakers.push(Phoneme::SIL);
+    let raw: Vec<[f64; 4]> =
+        speakers.iter().map(|&p| raw_fractions(cfg.table.get(p).map_or([0; 4], |q| q.digits()))).collect();
+    let scale = raw.iter().map(|f| f.iter().sum::<f64>()).fold(0.0, f64::max);
+    let fractions: Vec<[f64; 4]> =
+        raw.iter().map(|f| f.map(|x| if scale > 0.0 { x / scale } else { 0.0 })).collect();
+    let mut counts: Vec<[usize; 5]> = vec![[0; 5]; speakers.len()]; // 4 tips + centre
+    let mut seen: Vec<usize> = vec![0; speakers.len()];
+
+    let fields = displacement_fields(cfg);
 
     let mut deck: Vec<Phoneme> = Vec::new();
     let mut out = Vec::with_capacity(cfg.utterances);
@@ -372,27 +405,7 @@ pub fn generate(cfg: &CorpusConfig) -> Result<Vec<SyntheticUtterance>, CorpusErr
         }
         phones.push(Phoneme::SIL);
 
-        // Durations.
-        let mut segments = Vec::with_capacity(phones.len());
-        let mut t = 0.0;
-        for (i, &p) in phones.iter().enumerate() {
-            let d = if p.is_silence() {
-                if i == 0 { rng.random_range(0.3..0.8) } else { rng.random_range(0.4..0.9) }
-            } else if rng.random::<f64>() < 0.1 {
-                0.03
-            } else {
-                rng.random_range(0.06..0.18)
-            };
-            let d = (d * 1000.0f64).round() / 1000.0;
-            segments.push(PhoneSegment { phoneme: p, start: t, end: t + d });
-            t += d;
-        }
-        // The motion covers whole frames; the final silence runs to the last frame's end.
-        let frames = (t * cfg.fps).ceil() as usize;
-        let duration = frames as f64 / cfg.fps;
-        if let Some(last) = segments.last_mut() {
-            last.end = duration;
-        }
+        let (segments, frames, duration) = timed_segments(&phones, cfg.fps, &mut rng);
         let alignment = Alignment::new(segments.clone()).expect("generated segments are contiguous");
 
         // Targets at onsets, by quota.

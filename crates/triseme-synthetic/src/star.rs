@@ -214,7 +214,6 @@ fn sample(
     }
 }
 
-
 /// A standard normal deviate by Box–Muller (one of the pair; simple and reproducible).
 fn normal(rng: &mut ChaCha8Rng) -> f64 {
     let u1: f64 = 1.0 - rng.random::<f64>(); // (0, 1]

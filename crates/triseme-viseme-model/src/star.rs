@@ -676,7 +676,6 @@ fn kmeans_run(dirs: &[Vec<f64>], k: usize, rng: &mut ChaCha8Rng) -> (f64, Vec<us
     (cost, labels)
 }
 
-
 fn mean_rows<'a>(rows: impl Iterator<Item = &'a [f64]>, dim: usize) -> Vec<f64> {
     let mut acc = vec![0.0; dim];
     let mut n = 0usize;
@@ -701,7 +700,6 @@ fn sub(a: &[f64], b: &[f64]) -> Vec<f64> {
 fn scale(a: &[f64], s: f64) -> Vec<f64> {
     a.iter().map(|x| x * s).collect()
 }
-
 
 fn norm2(a: &[f64]) -> f64 {
     dot(a, a)

@@ -20,6 +20,7 @@ use triseme_viseme_model::{
 };
 
 use crate::Error;
+use crate::builder::Stages;
 use crate::config::{BranchFinder, BuildConfig, LandmarkSet, StarSpace, Threshold};
 use crate::corpus::Corpus;
 use crate::model::{LleSummary, Model, QuartetSource, ThinningSummary};
@@ -92,28 +93,194 @@ fn frame_is_valid(frame: &[f32]) -> bool {
     frame.iter().all(|v| v.is_finite())
 }
 
-/// Builds a model from `corpus`.
+/// The state one build threads through its stages: the inputs, the report being filled and the
+/// stage clock.
+struct Ctx<'a> {
+    corpus: &'a Corpus,
+    config: &'a BuildConfig,
+    stages: &'a Stages<'a>,
+    progress: &'a dyn Progress,
+    report: BuildReport,
+    clock: Instant,
+}
+
+impl Ctx<'_> {
+    /// Records the time since the previous lap as stage `name`.
+    fn lap(&mut self, name: &'static str) {
+        self.report.seconds.push((name, self.clock.elapsed().as_secs_f64()));
+        self.clock = Instant::now();
+    }
+
+    fn fps(&self) -> f64 {
+        self.config.corpus.fps
+    }
+}
+
+/// The registered corpus: every utterance aligned onto the reference.
+struct RegisteredCorpus {
+    registrar: Registrar,
+    registered: Vec<Registered>,
+    /// Per utterance: every frame could be filled (the others stay out of the model).
+    usable: Vec<bool>,
+}
+
+impl RegisteredCorpus {
+    /// Every valid frame of every utterance, in order.
+    fn valid_frames(&self) -> impl Iterator<Item = &[f32]> {
+        self.registered
+            .iter()
+            .flat_map(|r| (0..r.frames.frames()).map(move |t| r.frames.frame(t)))
+            .filter(|f| frame_is_valid(f))
+    }
+
+    /// Every frame of the usable utterances, in order.
+    fn usable_frames(&self) -> impl Iterator<Item = &[f32]> {
+        self.registered
+            .iter()
+            .zip(&self.usable)
+            .filter(|(_, ok)| **ok)
+            .flat_map(|(r, _)| (0..r.frames.frames()).map(move |t| r.frames.frame(t)))
+    }
+
+    /// Where each usable utterance's frames start in the concatenated sample list of
+    /// [`RegisteredCorpus::usable_frames`] (`usize::MAX` for the others).
+    fn offsets(&self) -> Vec<usize> {
+        let mut offsets = vec![usize::MAX; self.registered.len()];
+        let mut next = 0usize;
+        for (i, r) in self.registered.iter().enumerate() {
+            if self.usable[i] {
+                offsets[i] = next;
+                next += r.frames.frames();
+            }
+        }
+        offsets
+    }
+}
+
+/// The face model and every usable utterance's face coefficients.
+struct FaceModel {
+    mean_face: Vec<f64>,
+    region: Vec<usize>,
+    pca: Pca,
+    /// Per utterance: its `T × k` coefficients, `None` for an unusable one.
+    coefficients: Vec<Option<Matrix>>,
+}
+
+/// The lip model and the lip vectors of every frame of the usable utterances.
+struct LipModel {
+    region: Vec<usize>,
+    pca: Pca,
+    vectors: Matrix,
+}
+
+/// The thinned samples and their LLE embedding.
+struct Manifold {
+    thinning: triseme_lle::Thinning,
+    kept_points: Matrix,
+    summary: ThinningSummary,
+    coordinates: Matrix,
+    lle: LleSummary,
+}
+
+/// The viseme samples: per phoneme, the coordinates of the first frame of each occurrence and
+/// where that frame is (utterance, frame).
+struct VisemeSamples {
+    manifold_phonemes: Vec<Phoneme>,
+    samples: BTreeMap<Phoneme, Matrix>,
+    frames: BTreeMap<Phoneme, Vec<(usize, usize)>>,
+}
+
+/// The coded viseme model: the star, the coding, the learned and the completed table.
+struct VisemeModel {
+    star: StarAxes,
+    coding: triseme_viseme_model::Coding,
+    learned: VisemeTable,
+    table: VisemeTable,
+    sources: BTreeMap<Phoneme, QuartetSource>,
+}
+
+/// Builds a model from `corpus` with the default stages ([`crate::Builder`] swaps them).
 pub fn build(
     corpus: &Corpus,
     config: &BuildConfig,
     progress: &dyn Progress,
 ) -> Result<(Model, BuildReport), Error> {
+    build_with(corpus, config, &Stages::default(), progress)
+}
+
+/// Builds a model from `corpus` with `stages` swapped in: one function per stage over a small
+/// context ([`Ctx`]).
+pub(crate) fn build_with(
+    corpus: &Corpus,
+    config: &BuildConfig,
+    stages: &Stages<'_>,
+    progress: &dyn Progress,
+) -> Result<(Model, BuildReport), Error> {
     config.validate("<config>")?;
     config.validate_regions("<config>", corpus.points)?;
-    let mut report =
+    let report =
         BuildReport { utterances: corpus.utterances.len(), frames: corpus.frames(), ..Default::default() };
-    let mut clock = Instant::now();
-    let mut lap = |report: &mut BuildReport, name: &'static str| {
-        report.seconds.push((name, clock.elapsed().as_secs_f64()));
-        clock = Instant::now();
-    };
-    let points = corpus.points;
-    let fps = config.corpus.fps;
+    let mut ctx = Ctx { corpus, config, stages, progress, report, clock: Instant::now() };
+    let reg = register(&mut ctx)?;
+    let face = face_model(&mut ctx, &reg)?;
+    let lips = lip_model(&mut ctx, &reg)?;
+    let offsets = reg.offsets();
+    let manifold = manifold(&mut ctx, &lips)?;
+    ctx.progress.stage("viseme model", None);
+    let visemes = viseme_samples(&ctx, &reg, &offsets, &lips, &manifold);
+    let coded = viseme_model(&mut ctx, &manifold, &visemes)?;
+    let cluster_means = cluster_means(&visemes, &face);
+    ctx.lap("viseme model");
+    let phone_means = phone_means(&ctx, &face);
+    let expressions = expressions(&ctx, &reg, &face)?;
+    let db = triphone_db(&mut ctx, &face)?;
+    let triangles = topology(&ctx)?;
+    // Phone durations for synthesis from text.
+    let timed: Vec<(triseme_core::Alignment, Option<Vec<triseme_core::WordSegment>>)> =
+        corpus.utterances.iter().map(|u| (u.phones.clone(), u.words.clone())).collect();
+    let durations = triseme_lexicon::DurationModel::fit(&timed)?;
 
-    // Registration.
+    let model = Model {
+        config_toml: config.to_toml(),
+        corpus: corpus.root.display().to_string(),
+        utterances: corpus.utterances.iter().map(|u| u.name.clone()).collect(),
+        points: corpus.points,
+        registrar: reg.registrar,
+        triangles,
+        mean_face: face.mean_face,
+        face_region: face.region,
+        face_pca: face.pca,
+        lip_region: lips.region,
+        lip_pca: lips.pca,
+        thinning: manifold.summary,
+        lle: manifold.lle,
+        manifold: manifold.coordinates,
+        manifold_phonemes: visemes.manifold_phonemes,
+        viseme_samples: visemes.samples,
+        star: coded.star,
+        coding: coded.coding,
+        learned: coded.learned,
+        table: coded.table,
+        sources: coded.sources,
+        cluster_means,
+        phone_means,
+        db,
+        expressions,
+        durations,
+        target: None,
+    };
+    let model = train_target(model, config, progress, &mut ctx.report)?;
+    ctx.lap("target predictor");
+    Ok((model, ctx.report))
+}
+
+/// Registration: the reference from every utterance, then each utterance aligned onto it, with
+/// the outliers, filled and unfilled frames reported.
+fn register(ctx: &mut Ctx<'_>) -> Result<RegisteredCorpus, Error> {
+    let (corpus, config, progress) = (ctx.corpus, ctx.config, ctx.progress);
     progress.stage("registration", Some(corpus.utterances.len() as u64));
     let reg_config = RegistrationConfig {
-        stable: resolve_set(&config.regions.stable, points)?,
+        stable: resolve_set(&config.regions.stable, corpus.points)?,
         coordinate_scale: config.corpus.coordinate_scale,
         max_gap: config.corpus.max_gap,
         max_edge_gap: config.corpus.max_gap,
@@ -130,6 +297,7 @@ pub fn build(
             r
         })
         .collect::<Result<_, _>>()?;
+    let report = &mut ctx.report;
     report.filled_frames = registered.iter().map(|r| r.filled.len()).sum();
     report.unfilled_frames = registered.iter().map(|r| r.unfilled.len()).sum();
     for (u, r) in corpus.utterances.iter().zip(&registered) {
@@ -150,21 +318,21 @@ pub fn build(
             progress.note(&format!("{}: frames that could not be filled; left out of the model", u.name));
         }
     }
-    let stable_idx = registrar.config().stable.clone();
-    report.stable_median_px = stable_median(&registered, &stable_idx);
-    lap(&mut report, "registration");
+    report.stable_median_px = stable_median(&registered, &registrar.config().stable);
+    ctx.lap("registration");
+    Ok(RegisteredCorpus { registrar, registered, usable })
+}
 
-    // The mean aligned face (outside the PCA region the face stays at it).
+/// The mean aligned face (outside the PCA region the face stays at it) and the face PCA, fitted
+/// on every m-th valid frame; every frame of the usable utterances is projected one at a time
+/// (never one dense T × 3n matrix).
+fn face_model(ctx: &mut Ctx<'_>, reg: &RegisteredCorpus) -> Result<FaceModel, Error> {
+    let (config, points) = (ctx.config, ctx.corpus.points);
     let mut mean_face = vec![0.0f64; 3 * points];
     let mut valid_count = 0usize;
-    for r in &registered {
-        for t in 0..r.frames.frames() {
-            let f = r.frames.frame(t);
-            if frame_is_valid(f) {
-                valid_count += 1;
-                mean_face.iter_mut().zip(f).for_each(|(m, &v)| *m += f64::from(v));
-            }
-        }
+    for f in reg.valid_frames() {
+        valid_count += 1;
+        mean_face.iter_mut().zip(f).for_each(|(m, &v)| *m += f64::from(v));
     }
     if valid_count < 3 {
         return Err(Error::Insufficient(format!(
@@ -173,75 +341,59 @@ pub fn build(
     }
     mean_face.iter_mut().for_each(|m| *m /= valid_count as f64);
 
-    // Face PCA, fitted on every m-th valid frame; every frame of the usable utterances is
-    // projected one at a time (never one dense T × 3n matrix).
-    progress.stage("face PCA", None);
-    let face_region = resolve_set(&config.regions.face, points)?;
+    ctx.progress.stage("face PCA", None);
+    let region = resolve_set(&config.regions.face, points)?;
     let k = config.pca.components;
     let every =
         if config.pca.subsample > 0 { config.pca.subsample } else { (valid_count / (10 * k)).clamp(1, 100) };
-    let valid_frames = || {
-        registered
-            .iter()
-            .flat_map(|r| (0..r.frames.frames()).map(move |t| r.frames.frame(t)))
-            .filter(|f| frame_is_valid(f))
-    };
-    let face_pca =
-        Pca::fit(&PcaParams { components: k, every }, valid_frames().map(|f| gather(f, &face_region)))
-            .map_err(|error| Error::Pca { stage: "face PCA", error })?;
-    report.face_subsample = (every, face_pca.samples());
-    report.face_components = face_pca.components();
-    report.face_explained = face_pca.explained_variance_ratio().iter().sum();
-    let face_coeffs: Vec<Option<Matrix>> = registered
+    let pca = Pca::fit(&PcaParams { components: k, every }, reg.valid_frames().map(|f| gather(f, &region)))
+        .map_err(|error| Error::Pca { stage: "face PCA", error })?;
+    ctx.report.face_subsample = (every, pca.samples());
+    ctx.report.face_components = pca.components();
+    ctx.report.face_explained = pca.explained_variance_ratio().iter().sum();
+    let coefficients: Vec<Option<Matrix>> = reg
+        .registered
         .par_iter()
-        .zip(&usable)
+        .zip(&reg.usable)
         .map(|(r, &ok)| {
             if !ok {
                 return Ok(None);
             }
-            let rows = (0..r.frames.frames()).map(|t| gather(r.frames.frame(t), &face_region));
-            face_pca.project_all(rows).map(Some)
+            let rows = (0..r.frames.frames()).map(|t| gather(r.frames.frame(t), &region));
+            pca.project_all(rows).map(Some)
         })
         .collect::<Result<_, _>>()
         .map_err(|error| Error::Pca { stage: "face PCA", error })?;
-    lap(&mut report, "face PCA");
+    ctx.lap("face PCA");
+    Ok(FaceModel { mean_face, region, pca, coefficients })
+}
 
-    // Lip PCA (the paper's nine points → 8-D), on every frame of the usable utterances.
-    progress.stage("lip PCA", None);
-    let lip_region = resolve_set(&config.regions.lips, points)?;
-    let lip_frames = || {
-        registered
-            .iter()
-            .zip(&usable)
-            .filter(|(_, ok)| **ok)
-            .flat_map(|(r, _)| (0..r.frames.frames()).map(move |t| r.frames.frame(t)))
-    };
-    let lip_pca = Pca::fit(
+/// The lip PCA (the paper's nine points → 8-D), on every frame of the usable utterances.
+fn lip_model(ctx: &mut Ctx<'_>, reg: &RegisteredCorpus) -> Result<LipModel, Error> {
+    ctx.progress.stage("lip PCA", None);
+    let config = ctx.config;
+    let region = resolve_set(&config.regions.lips, ctx.corpus.points)?;
+    let pca = Pca::fit(
         &PcaParams { components: config.pca.lip_components, every: 1 },
-        lip_frames().map(|f| gather(f, &lip_region)),
+        reg.usable_frames().map(|f| gather(f, &region)),
     )
     .map_err(|error| Error::Pca { stage: "lip PCA", error })?;
-    report.lip_explained = lip_pca.explained_variance_ratio().iter().sum();
-    let lip_vectors = lip_pca
-        .project_all(lip_frames().map(|f| gather(f, &lip_region)))
+    ctx.report.lip_explained = pca.explained_variance_ratio().iter().sum();
+    let vectors = pca
+        .project_all(reg.usable_frames().map(|f| gather(f, &region)))
         .map_err(|error| Error::Pca { stage: "lip PCA", error })?;
-    lap(&mut report, "lip PCA");
+    ctx.lap("lip PCA");
+    Ok(LipModel { region, pca, vectors })
+}
 
-    // Where each usable utterance's frames start in the concatenated sample list.
-    let mut offsets = vec![usize::MAX; registered.len()];
-    let mut next = 0usize;
-    for (i, r) in registered.iter().enumerate() {
-        if usable[i] {
-            offsets[i] = next;
-            next += r.frames.frames();
-        }
-    }
-
-    // Thinning at the knee of the decay curve (or a fixed threshold).
-    progress.stage("thinning", None);
-    let thresholds = triseme_lle::thinning::default_thresholds(&lip_vectors, 40)?;
+/// Thinning at the knee of the decay curve (or a fixed threshold), then LLE on the kept samples.
+fn manifold(ctx: &mut Ctx<'_>, lips: &LipModel) -> Result<Manifold, Error> {
+    ctx.progress.stage("thinning", None);
+    let config = ctx.config;
+    let lip_vectors = &lips.vectors;
+    let thresholds = triseme_lle::thinning::default_thresholds(lip_vectors, 40)?;
     // One thinner for the curve and the chosen threshold (they share a k-d tree and lists).
-    let thinner = triseme_lle::Thinner::new(&lip_vectors, &thresholds)?;
+    let thinner = triseme_lle::Thinner::new(lip_vectors, &thresholds)?;
     let curve = thinner.decay_curve();
     let (threshold, automatic) = match config.lle.threshold {
         Threshold::Fixed(k) => (k, false),
@@ -251,8 +403,8 @@ pub fn build(
         },
     };
     let thinning = thinner.thin(threshold)?;
-    let kept_points = thinning.kept_points(&lip_vectors);
-    let thinning_summary = ThinningSummary {
+    let kept_points = thinning.kept_points(lip_vectors);
+    let summary = ThinningSummary {
         threshold,
         automatic,
         samples: lip_vectors.rows(),
@@ -260,39 +412,64 @@ pub fn build(
         curve_thresholds: curve.thresholds.clone(),
         curve_kept: curve.kept.clone(),
     };
-    lap(&mut report, "thinning");
+    ctx.lap("thinning");
 
-    // LLE on the kept samples.
-    progress.stage("LLE", None);
-    let lle = LleParams {
-        neighbors: config.lle.neighbors,
-        dim: config.lle.dim,
-        reg: config.lle.reg,
-        ..LleParams::default()
-    }
-    .validate()?;
-    let embedding = lle.fit(&kept_points)?;
-    let manifold = embedding.coordinates().clone();
-    let fit = embedding.report();
-    let lle_summary = LleSummary {
-        eigenvalues: fit.eigenvalues.clone(),
-        max_rel_residual: fit.max_rel_residual,
-        solver: format!("{:?}", fit.solver),
-    };
-    lap(&mut report, "LLE");
+    ctx.progress.stage("LLE", None);
+    let (coordinates, lle) =
+        match &ctx.stages.embedding {
+            Some((name, embedding)) => {
+                let coordinates = embedding
+                    .fit_coordinates(&kept_points)
+                    .map_err(|message| Error::Stage { stage: "embedding", name: name.clone(), message })?;
+                let summary = LleSummary {
+                    eigenvalues: Vec::new(),
+                    max_rel_residual: 0.0,
+                    solver: format!("custom: {name}"),
+                };
+                (coordinates, summary)
+            }
+            None => {
+                let lle = LleParams {
+                    neighbors: config.lle.neighbors,
+                    dim: config.lle.dim,
+                    reg: config.lle.reg,
+                    ..LleParams::default()
+                }
+                .validate()?;
+                let embedding = lle.fit(&kept_points)?;
+                let fit = embedding.report();
+                let summary = LleSummary {
+                    eigenvalues: fit.eigenvalues.clone(),
+                    max_rel_residual: fit.max_rel_residual,
+                    solver: format!("{:?}", fit.solver),
+                };
+                (embedding.coordinates().clone(), summary)
+            }
+        };
+    ctx.lap("LLE");
+    Ok(Manifold { thinning, kept_points, summary, coordinates, lle })
+}
 
-    // Viseme samples: the first frame of every phone occurrence, at the LLE coordinates of the
-    // kept sample it was merged into (the paper adds a removed sample's frame label to the
-    // sample that remains).
-    progress.stage("viseme model", None);
+/// Viseme samples: the first frame of every phone occurrence, at the LLE coordinates of the kept
+/// sample it was merged into (the paper adds a removed sample's frame label to the sample that
+/// remains), or at its lip vector (`viseme.space = "lips"`).
+fn viseme_samples(
+    ctx: &Ctx<'_>,
+    reg: &RegisteredCorpus,
+    offsets: &[usize],
+    lips: &LipModel,
+    manifold: &Manifold,
+) -> VisemeSamples {
+    let fps = ctx.fps();
+    let thinning = &manifold.thinning;
     let mut manifold_phonemes = vec![Phoneme::SIL; thinning.kept.len()];
     let mut samples: BTreeMap<Phoneme, Vec<Vec<f64>>> = BTreeMap::new();
     let mut sample_frames: BTreeMap<Phoneme, Vec<(usize, usize)>> = BTreeMap::new();
-    for (ui, u) in corpus.utterances.iter().enumerate() {
-        if !usable[ui] {
+    for (ui, u) in ctx.corpus.utterances.iter().enumerate() {
+        if !reg.usable[ui] {
             continue;
         }
-        let frames = registered[ui].frames.frames();
+        let frames = reg.registered[ui].frames.frames();
         for (j, &g) in thinning.kept.iter().enumerate() {
             if g >= offsets[ui] && g < offsets[ui] + frames {
                 let t = timing::frame_centre(g - offsets[ui], fps);
@@ -304,19 +481,29 @@ pub fn build(
         for seg in u.phones.segments() {
             let f = timing::nearest_frame(seg.start, fps, frames);
             let rep = thinning.representative[offsets[ui] + f];
-            let coords = match config.viseme.space {
-                StarSpace::Lle => manifold.row(rep).to_vec(),
-                StarSpace::Lips => lip_vectors.row(offsets[ui] + f).to_vec(),
+            let coords = match ctx.config.viseme.space {
+                StarSpace::Lle => manifold.coordinates.row(rep).to_vec(),
+                StarSpace::Lips => lips.vectors.row(offsets[ui] + f).to_vec(),
             };
             samples.entry(seg.phoneme).or_default().push(coords);
             sample_frames.entry(seg.phoneme).or_default().push((ui, f));
         }
     }
-    let viseme_samples: BTreeMap<Phoneme, Matrix> =
-        samples.iter().map(|(&p, rows)| (p, Matrix::from_rows(rows))).collect();
+    let samples = samples.iter().map(|(&p, rows)| (p, Matrix::from_rows(rows))).collect();
+    VisemeSamples { manifold_phonemes, samples, frames: sample_frames }
+}
+
+/// The star axes and quartets (paper §4), the table completed by fallbacks: learned, else the
+/// paper's Table 1 (via the phoneme's Table 1 proxy), else PIT.
+fn viseme_model(
+    ctx: &mut Ctx<'_>,
+    manifold: &Manifold,
+    visemes: &VisemeSamples,
+) -> Result<VisemeModel, Error> {
+    let config = ctx.config;
     let star_points = match config.viseme.space {
-        StarSpace::Lle => &manifold,
-        StarSpace::Lips => &kept_points,
+        StarSpace::Lle => &manifold.coordinates,
+        StarSpace::Lips => &manifold.kept_points,
     };
     let strategy = match config.viseme.branches {
         BranchFinder::Auto => BranchStrategy::Auto,
@@ -345,11 +532,27 @@ pub fn build(
         order,
         scale_min_samples: config.viseme.scale_min_samples,
     };
-    let coding = coder.code_detailed(&viseme_samples)?;
-    let learned = coding.table.clone();
+    let coding = coder.code_detailed(&visemes.samples)?;
+    let learned = match &ctx.stages.coder {
+        Some((name, custom)) => custom.code_table(&visemes.samples).map_err(|message| Error::Stage {
+            stage: "viseme coder",
+            name: name.clone(),
+            message,
+        })?,
+        None => coding.table.clone(),
+    };
+    let (table, sources) = complete_table(ctx, &learned, &paper);
+    Ok(VisemeModel { star, coding, learned, table, sources })
+}
 
-    // Complete the table: learned, else the paper's Table 1 (via the phoneme's Table 1
-    // proxy), else PIT.
+/// Completes `learned` for every phoneme: learned, else the paper's Table 1 (via the phoneme's
+/// Table 1 proxy), else PIT; the fallbacks go into the report.
+fn complete_table(
+    ctx: &mut Ctx<'_>,
+    learned: &VisemeTable,
+    paper: &VisemeTable,
+) -> (VisemeTable, BTreeMap<Phoneme, QuartetSource>) {
+    let report = &mut ctx.report;
     let mut table = VisemeTable::new();
     let mut sources = BTreeMap::new();
     for &p in Phoneme::ALL {
@@ -372,28 +575,36 @@ pub fn build(
         .map(|p| p.to_string())
         .collect();
     if !speech_fallbacks.is_empty() {
-        progress.note(&format!(
+        ctx.progress.note(&format!(
             "no viseme samples of {}: using the paper's Table 1 quartets for them",
             speech_fallbacks.join(", ")
         ));
     }
+    (table, sources)
+}
 
-    // Cluster means in face-coefficient space (the paper's PCA-distance rule).
+/// Cluster means in face-coefficient space (the paper's PCA-distance rule).
+fn cluster_means(visemes: &VisemeSamples, face: &FaceModel) -> BTreeMap<Phoneme, Vec<f64>> {
     let mut cluster_means = BTreeMap::new();
-    for (&p, list) in &sample_frames {
-        let mut mean = vec![0.0; face_pca.components()];
+    for (&p, list) in &visemes.frames {
+        let mut mean = vec![0.0; face.pca.components()];
         for &(ui, f) in list {
-            let c = face_coeffs[ui].as_ref().expect("samples come from usable utterances");
-            mean.iter_mut().zip(c.row(f)).for_each(|(m, v)| *m += v);
+            // Samples come from usable utterances only, which all have coefficients.
+            if let Some(c) = face.coefficients[ui].as_ref() {
+                mean.iter_mut().zip(c.row(f)).for_each(|(m, v)| *m += v);
+            }
         }
         mean.iter_mut().for_each(|m| *m /= list.len() as f64);
         cluster_means.insert(p, mean);
     }
-    lap(&mut report, "viseme model");
+    cluster_means
+}
 
-    // Per-phoneme mean coefficients over all frames of its occurrences (keyframe baseline).
+/// Per-phoneme mean coefficients over all frames of its occurrences (keyframe baseline).
+fn phone_means(ctx: &Ctx<'_>, face: &FaceModel) -> BTreeMap<Phoneme, Vec<f64>> {
+    let fps = ctx.fps();
     let mut phone_sums: BTreeMap<Phoneme, (Vec<f64>, usize)> = BTreeMap::new();
-    for (u, c) in corpus.utterances.iter().zip(&face_coeffs) {
+    for (u, c) in ctx.corpus.utterances.iter().zip(&face.coefficients) {
         let Some(c) = c else { continue };
         for t in 0..c.rows() {
             if let Some(s) = u.phones.index_at(timing::frame_centre(t, fps)) {
@@ -405,15 +616,19 @@ pub fn build(
             }
         }
     }
-    let phone_means = phone_sums
-        .into_iter()
-        .map(|(p, (sum, n))| (p, sum.into_iter().map(|v| v / n as f64).collect()))
-        .collect();
+    phone_sums.into_iter().map(|(p, (sum, n))| (p, sum.into_iter().map(|v| v / n as f64).collect())).collect()
+}
 
-    // Expression vectors from marked corpus segments: mean of the marked aligned frames minus
-    // the mean face.
+/// Expression vectors from marked corpus segments: mean of the marked aligned frames minus the
+/// mean face.
+fn expressions(
+    ctx: &Ctx<'_>,
+    reg: &RegisteredCorpus,
+    face: &FaceModel,
+) -> Result<Vec<triseme_animation::Expression>, Error> {
+    let (corpus, config) = (ctx.corpus, ctx.config);
     let mut expressions = Vec::with_capacity(config.expression.len());
-    let neutral: Vec<f32> = mean_face.iter().map(|&v| v as f32).collect();
+    let neutral: Vec<f32> = face.mean_face.iter().map(|&v| v as f32).collect();
     for mark in &config.expression {
         let Some(ui) = corpus.utterances.iter().position(|u| u.name == mark.utterance) else {
             return Err(Error::Insufficient(format!(
@@ -421,8 +636,8 @@ pub fn build(
                 mark.name, mark.utterance
             )));
         };
-        let frames = &registered[ui].frames;
-        let timeline = triseme_animation::Timeline::new(0.0, fps, frames.frames())?;
+        let frames = &reg.registered[ui].frames;
+        let timeline = triseme_animation::Timeline::new(0.0, ctx.fps(), frames.frames())?;
         let range = timeline.frames_in(mark.start, mark.end);
         if range.is_empty() {
             return Err(Error::Insufficient(format!(
@@ -437,24 +652,33 @@ pub fn build(
             &neutral,
         )?);
     }
+    Ok(expressions)
+}
 
-    // The triphone database.
-    progress.stage("triphone database", None);
-    let tracks: Vec<UtteranceTrack> = corpus
+/// The triphone database over the usable utterances' face coefficients.
+fn triphone_db(ctx: &mut Ctx<'_>, face: &FaceModel) -> Result<TriphoneDb, Error> {
+    ctx.progress.stage("triphone database", None);
+    let fps = ctx.fps();
+    let tracks: Vec<UtteranceTrack> = ctx
+        .corpus
         .utterances
         .iter()
-        .zip(&face_coeffs)
+        .zip(&face.coefficients)
         .filter_map(|(u, c)| {
             c.as_ref().map(|c| UtteranceTrack::new(u.name.clone(), fps, u.phones.clone(), c))
         })
         .collect::<Result<_, _>>()?;
-    let db = TriphoneDb::new(face_pca.components(), tracks)?;
-    report.triphones = db.len();
-    lap(&mut report, "triphone database");
+    let db = TriphoneDb::new(face.pca.components(), tracks)?;
+    ctx.report.triphones = db.len();
+    ctx.lap("triphone database");
+    Ok(db)
+}
 
-    // The mesh topology, when the corpus has one.
-    let topology = corpus.root.join(&config.corpus.topology);
-    let triangles = if topology.is_file() {
+/// The mesh topology, when the corpus has one.
+fn topology(ctx: &Ctx<'_>) -> Result<Option<Vec<[u32; 3]>>, Error> {
+    let points = ctx.corpus.points;
+    let topology = ctx.corpus.root.join(&ctx.config.corpus.topology);
+    if topology.is_file() {
         let mesh = triseme_formats::read_obj(&topology)?;
         if mesh.vertices.len() != points {
             return Err(Error::Insufficient(format!(
@@ -463,50 +687,12 @@ pub fn build(
                 mesh.vertices.len()
             )));
         }
-        Some(mesh.triangles)
+        Ok(Some(mesh.triangles))
     } else {
-        progress
+        ctx.progress
             .note(&format!("{}: no topology file; .glb output and previews need one", topology.display()));
-        None
-    };
-
-    // Phone durations for synthesis from text.
-    let timed: Vec<(triseme_core::Alignment, Option<Vec<triseme_core::WordSegment>>)> =
-        corpus.utterances.iter().map(|u| (u.phones.clone(), u.words.clone())).collect();
-    let durations = triseme_lexicon::DurationModel::fit(&timed)?;
-
-    let model = Model {
-        config_toml: config.to_toml(),
-        corpus: corpus.root.display().to_string(),
-        utterances: corpus.utterances.iter().map(|u| u.name.clone()).collect(),
-        points,
-        registrar,
-        triangles,
-        mean_face,
-        face_region,
-        face_pca,
-        lip_region,
-        lip_pca,
-        thinning: thinning_summary,
-        lle: lle_summary,
-        manifold,
-        manifold_phonemes,
-        viseme_samples,
-        star,
-        coding,
-        learned,
-        table,
-        sources,
-        cluster_means,
-        phone_means,
-        db,
-        expressions,
-        durations,
-        target: None,
-    };
-    let model = train_target(model, config, progress, &mut report)?;
-    lap(&mut report, "target predictor");
-    Ok((model, report))
+        Ok(None)
+    }
 }
 
 /// Trains the `[target]` predictor of guided synthesis on the model's own recordings.

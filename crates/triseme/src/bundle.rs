@@ -11,6 +11,10 @@
 //! | 24..56 | SHA-256 of the payload |
 //! | 56.. | payload: the model, encoded with bincode 2 (serde, standard configuration) |
 //!
+//! The payload is this module's own private data type per format version (version 2: the model's
+//! parts; version 3: those followed by the target predictor), converted to and from
+//! [`Model`]; `Model` itself is not serialised, so it can evolve without a format break.
+//!
 //! Reading checks, in order: length of the header, magic, version, that the payload length
 //! matches the file exactly (truncated or padded files are refused), the checksum, and only
 //! then decodes — with a bincode allocation limit ([`MAX_PAYLOAD`]), so a crafted file cannot
@@ -18,9 +22,21 @@
 
 use std::path::Path;
 
-use serde::Serialize;
+use std::collections::BTreeMap;
+
 use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
+use triseme_animation::Expression;
+use triseme_core::{Matrix, Phoneme, VisemeTable};
+use triseme_lexicon::DurationModel;
+use triseme_pca::Pca;
+use triseme_registration::Registrar;
+use triseme_selection::TriphoneDb;
+use triseme_viseme_model::{Coding, StarAxes};
+use triseme_window::WindowModel;
+
+use crate::model::{LleSummary, Model, QuartetSource, ThinningSummary};
 
 /// The first eight bytes of every bundle.
 pub const MAGIC: [u8; 8] = *b"TRISEME\x1a";
@@ -289,4 +305,173 @@ pub fn read_bytes(path: &Path) -> Result<Vec<u8>, BundleError> {
     let mut bytes = Vec::with_capacity(meta.len().min(cap) as usize);
     file.take(cap).read_to_end(&mut bytes).map_err(io)?;
     Ok(bytes)
+}
+
+// ---------------------------------------------------------------------------------------------
+// The payload: the bundle's own, private, versioned data types, converted to and from `Model`.
+// `Model` is not serialised itself, so its API can change without a format break; a change of
+// what a bundle holds adds a version here (and a conversion), and old versions keep loading.
+
+/// The version-2 payload: the model's parts in their bundle order (borrowed, for writing).
+#[derive(Serialize)]
+struct PayloadV2Ref<'a> {
+    config_toml: &'a String,
+    corpus: &'a String,
+    utterances: &'a Vec<String>,
+    points: &'a usize,
+    registrar: &'a Registrar,
+    triangles: &'a Option<Vec<[u32; 3]>>,
+    mean_face: &'a Vec<f64>,
+    face_region: &'a Vec<usize>,
+    face_pca: &'a Pca,
+    lip_region: &'a Vec<usize>,
+    lip_pca: &'a Pca,
+    thinning: &'a ThinningSummary,
+    lle: &'a LleSummary,
+    manifold: &'a Matrix,
+    manifold_phonemes: &'a Vec<Phoneme>,
+    viseme_samples: &'a BTreeMap<Phoneme, Matrix>,
+    star: &'a StarAxes,
+    coding: &'a Coding,
+    learned: &'a VisemeTable,
+    table: &'a VisemeTable,
+    sources: &'a BTreeMap<Phoneme, QuartetSource>,
+    cluster_means: &'a BTreeMap<Phoneme, Vec<f64>>,
+    phone_means: &'a BTreeMap<Phoneme, Vec<f64>>,
+    db: &'a TriphoneDb,
+    expressions: &'a Vec<Expression>,
+    durations: &'a DurationModel,
+}
+
+/// The version-2 payload, as read.
+#[derive(Deserialize)]
+struct PayloadV2 {
+    config_toml: String,
+    corpus: String,
+    utterances: Vec<String>,
+    points: usize,
+    registrar: Registrar,
+    triangles: Option<Vec<[u32; 3]>>,
+    mean_face: Vec<f64>,
+    face_region: Vec<usize>,
+    face_pca: Pca,
+    lip_region: Vec<usize>,
+    lip_pca: Pca,
+    thinning: ThinningSummary,
+    lle: LleSummary,
+    manifold: Matrix,
+    manifold_phonemes: Vec<Phoneme>,
+    viseme_samples: BTreeMap<Phoneme, Matrix>,
+    star: StarAxes,
+    coding: Coding,
+    learned: VisemeTable,
+    table: VisemeTable,
+    sources: BTreeMap<Phoneme, QuartetSource>,
+    cluster_means: BTreeMap<Phoneme, Vec<f64>>,
+    phone_means: BTreeMap<Phoneme, Vec<f64>>,
+    db: TriphoneDb,
+    expressions: Vec<Expression>,
+    durations: DurationModel,
+}
+
+/// The version-3 payload: the version-2 one followed by the target predictor (borrowed).
+#[derive(Serialize)]
+struct PayloadV3Ref<'a> {
+    model: PayloadV2Ref<'a>,
+    target: &'a Option<WindowModel>,
+}
+
+/// The version-3 payload, as read.
+#[derive(Deserialize)]
+struct PayloadV3 {
+    model: PayloadV2,
+    target: Option<WindowModel>,
+}
+
+impl<'a> PayloadV2Ref<'a> {
+    fn of(m: &'a Model) -> PayloadV2Ref<'a> {
+        PayloadV2Ref {
+            config_toml: &m.config_toml,
+            corpus: &m.corpus,
+            utterances: &m.utterances,
+            points: &m.points,
+            registrar: &m.registrar,
+            triangles: &m.triangles,
+            mean_face: &m.mean_face,
+            face_region: &m.face_region,
+            face_pca: &m.face_pca,
+            lip_region: &m.lip_region,
+            lip_pca: &m.lip_pca,
+            thinning: &m.thinning,
+            lle: &m.lle,
+            manifold: &m.manifold,
+            manifold_phonemes: &m.manifold_phonemes,
+            viseme_samples: &m.viseme_samples,
+            star: &m.star,
+            coding: &m.coding,
+            learned: &m.learned,
+            table: &m.table,
+            sources: &m.sources,
+            cluster_means: &m.cluster_means,
+            phone_means: &m.phone_means,
+            db: &m.db,
+            expressions: &m.expressions,
+            durations: &m.durations,
+        }
+    }
+}
+
+impl PayloadV2 {
+    fn into_model(self, target: Option<WindowModel>) -> Model {
+        Model {
+            config_toml: self.config_toml,
+            corpus: self.corpus,
+            utterances: self.utterances,
+            points: self.points,
+            registrar: self.registrar,
+            triangles: self.triangles,
+            mean_face: self.mean_face,
+            face_region: self.face_region,
+            face_pca: self.face_pca,
+            lip_region: self.lip_region,
+            lip_pca: self.lip_pca,
+            thinning: self.thinning,
+            lle: self.lle,
+            manifold: self.manifold,
+            manifold_phonemes: self.manifold_phonemes,
+            viseme_samples: self.viseme_samples,
+            star: self.star,
+            coding: self.coding,
+            learned: self.learned,
+            table: self.table,
+            sources: self.sources,
+            cluster_means: self.cluster_means,
+            phone_means: self.phone_means,
+            db: self.db,
+            expressions: self.expressions,
+            durations: self.durations,
+            target,
+        }
+    }
+}
+
+/// `model` as a complete bundle of format `version` (2 or 3; 2 leaves the target predictor out).
+pub(crate) fn encode_model(model: &Model, version: u32) -> Result<Vec<u8>, BundleError> {
+    match version {
+        2 => encode_version(&PayloadV2Ref::of(model), 2),
+        3 => encode_version(&PayloadV3Ref { model: PayloadV2Ref::of(model), target: &model.target }, 3),
+        other => Err(BundleError::Encode(format!("this build writes format versions 2 and 3, not {other}"))),
+    }
+}
+
+/// A model from a complete bundle of any readable version ([`READ_VERSIONS`]); `path` names it
+/// in errors. Its parts are not cross-checked here (`Model::from_bytes` does that).
+pub(crate) fn decode_model(bytes: &[u8], path: &str) -> Result<Model, BundleError> {
+    match version_of(bytes) {
+        Some(2) => Ok(decode_as::<PayloadV2>(bytes, path, |v| v == 2)?.into_model(None)),
+        _ => {
+            let p = decode::<PayloadV3>(bytes, path)?;
+            Ok(p.model.into_model(p.target))
+        }
+    }
 }

@@ -186,7 +186,8 @@ pub struct Corpus {
 
 impl Corpus {
     /// A corpus of generated utterances (`triseme-synthetic`'s corpus generator), as if loaded
-    /// from a directory `<synthetic>` (paths are the utterance names).
+    /// from a directory `<synthetic>` (paths are the utterance names). Feature `synthetic`.
+    #[cfg(feature = "synthetic")]
     pub fn synthetic(utterances: Vec<triseme_synthetic::corpus::SyntheticUtterance>) -> Corpus {
         let points = utterances.first().map_or(0, |u| u.landmarks.points());
         Corpus {

@@ -23,6 +23,16 @@ pub enum Error {
     /// A file could not be read or written.
     #[error(transparent)]
     Format(#[from] triseme_formats::FormatError),
+    /// A custom stage swapped in through [`crate::Builder`] failed.
+    #[error("{stage} ({name}): {message}")]
+    Stage {
+        /// Which stage (`embedding`, `viseme coder`).
+        stage: &'static str,
+        /// The name it was given.
+        name: String,
+        /// Its error message.
+        message: String,
+    },
     /// Registration failed.
     #[error("registration: {0}")]
     Registration(triseme_registration::RegistrationError),

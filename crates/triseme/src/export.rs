@@ -33,7 +33,7 @@ pub fn glb_exporter(model: &Model) -> Result<GlbExporter, Error> {
     if model.points == 468 {
         // MediaPipe FaceMesh: drop the triangles that close the mouth and eyes, so they open.
         let t: Vec<[usize; 3]> = triangles.iter().map(|t| t.map(|i| i as usize)).collect();
-        triangles = triseme_render::drop_triangles_within(&t, &triseme_render::mediapipe::OPENINGS)
+        triangles = triseme_core::mesh::drop_triangles_within(&t, &triseme_core::mesh::mediapipe::OPENINGS)
             .into_iter()
             .map(|t| t.map(|i| i as u32))
             .collect();
@@ -106,4 +106,30 @@ pub fn write(model: &Model, animation: &Animation, path: &Path) -> Result<(), Er
         }
     }
     Ok(())
+}
+
+/// Writes `animation` to `path` through any [`triseme_core::Exporter`], atomically (a temporary
+/// file beside `path`, renamed into place only when the exporter succeeds). The animation is
+/// handed over as synthesised, in the model's aligned frame ([`to_corpus_convention`] maps it
+/// to the corpus's convention first where an exporter wants that).
+pub fn write_with<E: triseme_core::Exporter>(
+    exporter: &E,
+    animation: &Animation,
+    path: &Path,
+) -> Result<(), Error> {
+    let mut failure: Option<String> = None;
+    let written = triseme_formats::atomic::write_with(path, |w| {
+        exporter.export(animation, w).map_err(|e| {
+            let message = e.to_string();
+            failure = Some(message.clone());
+            std::io::Error::other(message)
+        })
+    });
+    match (written, failure) {
+        (Ok(()), _) => Ok(()),
+        (Err(_), Some(message)) => {
+            Err(Error::Stage { stage: "exporter", name: path.display().to_string(), message })
+        }
+        (Err(source), None) => Err(Error::Insufficient(format!("writing {}: {source}", path.display()))),
+    }
 }

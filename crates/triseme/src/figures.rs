@@ -29,10 +29,6 @@ pub const TRAJECTORIES_PER_FIGURE: usize = 9;
 pub fn write_all(model: &Model, dir: &Path) -> Result<Vec<PathBuf>, Error> {
     std::fs::create_dir_all(dir).map_err(|e| Error::Insufficient(format!("{}: {e}", dir.display())))?;
     let mut out = Vec::new();
-    fn save<F: Figure>(out: &mut Vec<PathBuf>, dir: &Path, fig: &F, stem: &str) -> Result<(), Error> {
-        out.extend(fig.save_both(dir, stem).map_err(plot_error)?);
-        Ok(())
-    }
 
     // Fig. 3: the manifold with the star axes.
     let star = StarLines {
@@ -110,6 +106,19 @@ pub fn write_all(model: &Model, dir: &Path) -> Result<Vec<PathBuf>, Error> {
         save(&mut out, dir, &fig, "fig6-spreads")?;
     }
 
+    write_trajectories(model, dir, &mut out)?;
+    write_substitution_graph(model, dir, &mut out)?;
+    Ok(out)
+}
+
+/// Saves `fig` as `dir/stem.png` and `dir/stem.svg`, adding both paths to `out`.
+fn save<F: Figure>(out: &mut Vec<PathBuf>, dir: &Path, fig: &F, stem: &str) -> Result<(), Error> {
+    out.extend(fig.save_both(dir, stem).map_err(plot_error)?);
+    Ok(())
+}
+
+/// Fig. 2: PCA trajectories of triphones sharing a centre phoneme, one figure per centre.
+fn write_trajectories(model: &Model, dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), Error> {
     // Fig. 2: PCA trajectories of triphones sharing a centre phoneme.
     for centre in TRAJECTORY_CENTRES {
         let ids: Vec<EntryId> = model
@@ -147,9 +156,15 @@ pub fn write_all(model: &Model, dir: &Path) -> Result<Vec<PathBuf>, Error> {
             size: (1100, 980),
             small_multiples: true,
         };
-        save(&mut out, dir, &fig, &format!("fig2-trajectories-{}", centre.symbol().to_ascii_lowercase()))?;
+        save(out, dir, &fig, &format!("fig2-trajectories-{}", centre.symbol().to_ascii_lowercase()))?;
     }
 
+    Ok(())
+}
+
+/// Fig. 7: the substitution graph, drawn (layered Hasse diagram, PNG + SVG) and as DOT (the
+/// Hasse reduction and the full graph) for Graphviz users.
+fn write_substitution_graph(model: &Model, dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), Error> {
     // Fig. 7: the substitution graph, drawn (layered Hasse diagram, PNG + SVG) and as DOT
     // (the Hasse reduction and the full graph) for Graphviz users.
     let graph = triseme_substitution::SubstitutionGraph::from_table(&model.table);
@@ -174,7 +189,7 @@ pub fn write_all(model: &Model, dir: &Path) -> Result<Vec<PathBuf>, Error> {
                   All edges: substitution-graph-full.dot"
             .into(),
     };
-    save(&mut out, dir, &fig, "fig7-substitution-graph")?;
+    save(out, dir, &fig, "fig7-substitution-graph")?;
     for (stem, dot) in
         [("fig7-substitution-graph", graph.hasse_dot()), ("substitution-graph-full", graph.dot())]
     {
@@ -183,5 +198,5 @@ pub fn write_all(model: &Model, dir: &Path) -> Result<Vec<PathBuf>, Error> {
             .map_err(|e| Error::Insufficient(format!("{}: {e}", path.display())))?;
         out.push(path);
     }
-    Ok(out)
+    Ok(())
 }

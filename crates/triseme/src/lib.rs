@@ -7,25 +7,30 @@
 
 pub mod audio;
 pub mod build;
+pub mod builder;
 pub mod bundle;
 pub mod config;
 pub mod corpus;
 mod error;
 pub mod eval;
 pub mod export;
+#[cfg(feature = "plots")]
 pub mod figures;
 pub mod guided;
 pub mod holdout;
 pub mod model;
+#[cfg(feature = "render")]
 pub mod preview;
 pub mod progress;
 pub mod rig;
 pub mod stability;
+pub mod stages;
 pub mod synth;
 pub mod text;
 pub mod window;
 
 pub use build::{BuildReport, build};
+pub use builder::Builder;
 pub use config::BuildConfig;
 pub use corpus::{Corpus, Utterance};
 pub use error::Error;

@@ -55,8 +55,10 @@ pub struct LleSummary {
     // configuration give the same bytes); the build report carries the timings.
 }
 
-/// A built model. Field order is the bundle's payload order.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// A built model. It is not the bundle format: `bundle` keeps its own private, versioned
+/// payload types and converts them to and from this struct, so its fields can change without a
+/// format break (and old bundles keep loading).
+#[derive(Debug, Clone, PartialEq)]
 pub struct Model {
     /// The configuration it was built with, as TOML (kept as text: the configuration's
     /// untagged enums need a self-describing format, which bincode is not).
@@ -115,28 +117,8 @@ pub struct Model {
     pub durations: triseme_lexicon::DurationModel,
     /// The learned target trajectory predictor of guided synthesis (`[target]` in the build
     /// configuration; `None` for `kind = "none"` and for version-2 bundles). Stored after the
-    /// version-2 payload (format version 3), so it is not part of this struct's own encoding.
-    #[serde(skip)]
+    /// version-2 payload (format version 3).
     pub target: Option<triseme_window::WindowModel>,
-}
-
-/// The version-3 payload: the version-2 model followed by the target predictor.
-#[derive(Serialize)]
-struct PayloadRef<'a> {
-    model: &'a Model,
-    target: &'a Option<triseme_window::WindowModel>,
-}
-
-#[derive(Deserialize)]
-struct Payload {
-    model: Model,
-    target: Option<triseme_window::WindowModel>,
-}
-
-impl Payload {
-    fn into_model(self) -> Model {
-        Model { target: self.target, ..self.model }
-    }
 }
 
 impl Model {
@@ -162,22 +144,18 @@ impl Model {
 
     /// The model as bundle bytes (current format version).
     pub fn to_bytes(&self) -> Result<Vec<u8>, Error> {
-        Ok(bundle::encode(&PayloadRef { model: self, target: &self.target })?)
+        Ok(bundle::encode_model(self, bundle::FORMAT_VERSION)?)
     }
 
     /// The model as a version-2 bundle (without the target predictor): what builds before
     /// format version 3 wrote; for compatibility tests.
     pub fn to_bytes_v2(&self) -> Result<Vec<u8>, Error> {
-        Ok(bundle::encode_version(self, 2)?)
+        Ok(bundle::encode_model(self, 2)?)
     }
 
     /// A model from bundle bytes of any readable version; `origin` names them in errors.
     pub fn from_bytes(bytes: &[u8], origin: &str) -> Result<Model, Error> {
-        let model = match bundle::version_of(bytes) {
-            Some(2) => bundle::decode_as::<Model>(bytes, origin, |v| v == 2)?,
-            _ => bundle::decode::<Payload>(bytes, origin)?.into_model(),
-        };
-        model.checked(origin)
+        bundle::decode_model(bytes, origin)?.checked(origin)
     }
 
     /// `self` if [`Model::validate`] passes, else the bundle error naming `origin`.

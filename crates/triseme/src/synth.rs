@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use triseme_animation::{
     Composition, Expression, ExpressionUse, FaceLayout, LowPass, PhoneChoice, Track, TriphoneSource,
 };
-use triseme_core::{Alignment, Animation, Matrix, Phoneme, SubstitutionRule};
+use triseme_core::{Alignment, Animation, ConcatenationCost, Matrix, Phoneme, SubstitutionRule};
 use triseme_selection::{CostTable, Selection, Selector, Unit};
 use triseme_substitution::{AnyRule, ExactMatchRule, PcaDistanceRule, QuartetRule, VisemeClassRule};
 
@@ -206,9 +206,16 @@ pub struct Synthesis {
 }
 
 /// Synthesises with one model under one rule; cheap to reuse across utterances.
+///
+/// The stages are swappable: [`Synthesizer::with_rule`] takes any [`SubstitutionRule`],
+/// [`Synthesizer::with_cost`] any [`ConcatenationCost`] (the default is the paper's −cos α,
+/// [`triseme_selection::NegativeCosine`], through its fast bulk kernel). The four built-in rules
+/// ([`Synthesizer::new`]) are one configuration of the same path.
 pub struct Synthesizer<'m> {
     model: &'m Model,
-    rule: AnyRule,
+    rule: Box<dyn SubstitutionRule + Send + Sync + 'm>,
+    rule_name: String,
+    cost: Option<Box<dyn ConcatenationCost + Send + Sync + 'm>>,
     table: CostTable,
     mean_face: Vec<f32>,
     window: Option<std::borrow::Cow<'m, triseme_window::WindowModel>>,
@@ -217,7 +224,10 @@ pub struct Synthesizer<'m> {
 
 impl std::fmt::Debug for Synthesizer<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Synthesizer").field("rule", &self.rule.name()).finish_non_exhaustive()
+        f.debug_struct("Synthesizer")
+            .field("rule", &self.rule_name)
+            .field("custom_cost", &self.cost.is_some())
+            .finish_non_exhaustive()
     }
 }
 
@@ -236,11 +246,55 @@ impl<'m> Synthesizer<'m> {
     /// A synthesizer for `model` under `rule`.
     pub fn new(model: &'m Model, rule: RuleKind) -> Result<Synthesizer<'m>, Error> {
         let rule = rule_for(model, rule)?;
+        let name = rule.name().to_owned();
+        Synthesizer::with_rule(model, rule, &name)
+    }
+
+    /// A synthesizer for `model` under any substitution rule (a custom one is built at synthesis
+    /// time from the model's data, e.g. its [`Model::table`] or [`Model::cluster_means`]);
+    /// `name` names it in reports and `Debug`.
+    pub fn with_rule<R: SubstitutionRule + Send + Sync + 'm>(
+        model: &'m Model,
+        rule: R,
+        name: &str,
+    ) -> Result<Synthesizer<'m>, Error> {
         let table = CostTable::new(&model.db, &rule)?;
         let mean_face = model.mean_face.iter().map(|&v| v as f32).collect();
         let closed = crate::guided::closed_shapes(&model.db);
         let window = model.target.as_ref().map(std::borrow::Cow::Borrowed);
-        Ok(Synthesizer { model, rule, table, mean_face, window, closed })
+        Ok(Synthesizer {
+            model,
+            rule: Box::new(rule),
+            rule_name: name.to_owned(),
+            cost: None,
+            table,
+            mean_face,
+            window,
+            closed,
+        })
+    }
+
+    /// The same synthesizer with another concatenation cost φ (by default the paper's −cos α).
+    /// The optimal path stays exact; the ranking of extra candidates for averaging prunes by the
+    /// cost's [`ConcatenationCost::range`] when it has one, and scores every candidate otherwise.
+    pub fn with_cost<C: ConcatenationCost + Send + Sync + 'm>(mut self, cost: C) -> Synthesizer<'m> {
+        self.cost = Some(Box::new(cost));
+        self
+    }
+
+    /// The rule's name (`quartet`, `pca`, `classes`, `exact`, or the name given to
+    /// [`Synthesizer::with_rule`]).
+    pub fn rule_name(&self) -> &str {
+        &self.rule_name
+    }
+
+    /// A selector over the model's database with this synthesizer's rule, table and cost.
+    fn selector(&self) -> Result<Selector<'_>, Error> {
+        let selector = Selector::with_table(&self.model.db, &*self.rule, &self.table)?;
+        Ok(match &self.cost {
+            Some(cost) => selector.with_cost(&**cost),
+            None => selector,
+        })
     }
 
     /// The same synthesizer with another learned target trajectory (by default the model's
@@ -257,12 +311,12 @@ impl<'m> Synthesizer<'m> {
 
     /// The rule in use.
     pub fn rule(&self) -> &dyn SubstitutionRule {
-        &self.rule
+        &*self.rule
     }
 
     /// The optimal selection (the paper's shortest path) for `alignment`.
     pub fn select(&self, alignment: &Alignment) -> Result<Selection, Error> {
-        Ok(Selector::with_table(&self.model.db, &self.rule, &self.table)?.select_alignment(alignment)?)
+        Ok(self.selector()?.select_alignment(alignment)?)
     }
 
     /// Synthesises `alignment`: its phones become target triphones (SIL beyond the ends), the
@@ -315,7 +369,7 @@ impl<'m> Synthesizer<'m> {
                     timeline.frames(),
                 )?;
                 let ranked = if guide.guided {
-                    let selector = Selector::with_table(db, &self.rule, &self.table)?;
+                    let selector = self.selector()?;
                     crate::guided::ranked_units(
                         db,
                         &selector,
@@ -431,15 +485,21 @@ impl<'m> Synthesizer<'m> {
             return Ok(chosen.into_iter().map(|u| vec![u]).collect());
         }
         let db = &self.model.db;
-        let selector = Selector::with_table(db, &self.rule, &self.table)?;
-        let cost = triseme_selection::NegativeCosine;
+        let selector = self.selector()?;
+        let default_cost = triseme_selection::NegativeCosine;
+        let cost: &dyn ConcatenationCost = match &self.cost {
+            Some(c) => &**c,
+            None => &default_cost,
+        };
+        // φ's width per side (2 for −cos α); without one, nothing is pruned.
+        let width = cost.range().unwrap_or(f64::INFINITY);
         let mut out = Vec::with_capacity(chosen.len());
         for (i, slot) in selection.slots.iter().enumerate() {
             // Candidates come sorted by θ and φ only spans [−2, 2] per side: once k − 1 are
             // scored, one whose weighted θ alone exceeds the worst kept score by more than
             // the φ span cannot enter, nor can any after it.
             let mut scored: Vec<(f64, usize, Unit)> = Vec::new();
-            let span = if i > 0 { 2.0 } else { 0.0 } + if i + 1 < chosen.len() { 2.0 } else { 0.0 };
+            let span = if i > 0 { width } else { 0.0 } + if i + 1 < chosen.len() { width } else { 0.0 };
             for (j, c) in selector.candidates(&slot.target)?.into_iter().enumerate() {
                 if c.unit == slot.candidate.unit {
                     continue;
@@ -454,10 +514,10 @@ impl<'m> Synthesizer<'m> {
                 let here = db.join_point(c.unit);
                 let mut local = THETA_WEIGHT * c.theta;
                 if i > 0 {
-                    local += triseme_core::ConcatenationCost::cost(&cost, db.join_point(chosen[i - 1]), here);
+                    local += cost.cost(db.join_point(chosen[i - 1]), here);
                 }
                 if i + 1 < chosen.len() {
-                    local += triseme_core::ConcatenationCost::cost(&cost, here, db.join_point(chosen[i + 1]));
+                    local += cost.cost(here, db.join_point(chosen[i + 1]));
                 }
                 scored.push((local, j, c.unit));
             }

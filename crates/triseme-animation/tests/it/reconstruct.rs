@@ -24,7 +24,7 @@ fn region_points_come_from_the_basis_and_the_rest_stays_at_the_mean() {
     let seq = reconstruct(&coefficients, &basis, &face).unwrap();
     assert_eq!((seq.frames(), seq.points()), (3, 5));
     for t in 0..3 {
-        let region_xyz = basis.reconstruct(coefficients.row(t));
+        let region_xyz = basis.reconstruct(coefficients.row(t)).unwrap();
         assert_eq!(seq.point(t, 3), [region_xyz[0] as f32, region_xyz[1] as f32, region_xyz[2] as f32]);
         assert_eq!(seq.point(t, 1), [region_xyz[3] as f32, region_xyz[4] as f32, region_xyz[5] as f32]);
         for p in [0, 2, 4] {

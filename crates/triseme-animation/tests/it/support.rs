@@ -84,21 +84,24 @@ pub struct StubBasis {
 }
 
 impl LinearBasis for StubBasis {
-    fn project(&self, x: &[f64]) -> Vec<f64> {
-        self.axes
+    type Error = std::convert::Infallible;
+
+    fn project(&self, x: &[f64]) -> Result<Vec<f64>, Self::Error> {
+        Ok(self
+            .axes
             .iter()
             .map(|a| a.iter().zip(x).zip(&self.mean).map(|((a, x), m)| a * (x - m)).sum())
-            .collect()
+            .collect())
     }
 
-    fn reconstruct(&self, coefficients: &[f64]) -> Vec<f64> {
+    fn reconstruct(&self, coefficients: &[f64]) -> Result<Vec<f64>, Self::Error> {
         let mut out = self.mean.clone();
         for (c, axis) in coefficients.iter().zip(&self.axes) {
             for (o, a) in out.iter_mut().zip(axis) {
                 *o += c * a;
             }
         }
-        out
+        Ok(out)
     }
 }
 

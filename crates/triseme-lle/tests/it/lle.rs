@@ -127,11 +127,11 @@ fn out_of_sample_placement() {
     // Placement of all rows reproduces the training coordinates.
     let all = fit.place_all(&pts).unwrap();
     assert_eq!(all.as_slice(), fit.coordinates().as_slice());
-    // Bad input: an error from try_place, NaN from the trait method.
+    // Bad input: an error from try_place and from the trait method.
     assert!(matches!(fit.try_place(&[0.0, 1.0]), Err(LleError::WrongLength { expected: 3, got: 2 })));
     let e = fit.try_place(&[0.0, f64::NAN, 1.0]).unwrap_err();
     assert!(e.to_string().contains("column 1"), "{e}");
-    assert!(fit.place(&[0.0]).iter().all(|v| v.is_nan()));
+    assert!(matches!(fit.place(&[0.0]), Err(LleError::WrongLength { expected: 3, got: 1 })));
     let mut bad = pts.clone();
     bad.row_mut(5)[2] = f64::INFINITY;
     assert!(matches!(fit.place_all(&bad), Err(LleError::NonFinite { row: 5, col: 2, .. })));

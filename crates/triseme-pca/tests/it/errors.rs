@@ -78,10 +78,14 @@ fn dimension_mismatches() {
 }
 
 #[test]
-#[should_panic(expected = "Pca::project: row 0 has 2 values, expected 6")]
-fn the_trait_panics_where_it_has_no_error_channel() {
+fn the_trait_returns_the_same_errors_as_the_inherent_methods() {
     use triseme_core::LinearBasis;
-    fitted().project(&[1.0, 2.0]);
+    let pca = fitted();
+    assert_eq!(pca.project(&[1.0, 2.0]).unwrap_err().to_string(), "row 0 has 2 values, expected 6");
+    assert!(matches!(
+        LinearBasis::reconstruct(&pca, &[f64::NAN]),
+        Err(PcaError::NonFinite { column: 0, .. })
+    ));
 }
 
 #[test]

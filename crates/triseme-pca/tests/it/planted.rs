@@ -46,7 +46,7 @@ fn planted_low_rank_structure_is_recovered() {
     let five = pca.truncated(5);
     let mut ss = 0.0;
     for x in &data.rows {
-        let back = five.reconstruct(&five.project(x));
+        let back = LinearBasis::reconstruct(&five, &five.project(x).unwrap()).unwrap();
         ss += x.iter().zip(&back).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
     }
     let rms = (ss / (data.rows.len() * D) as f64).sqrt();
@@ -71,7 +71,7 @@ fn projection_reconstruction_round_trip() {
         for (a, b) in c.iter().zip(&again) {
             assert!((a - b).abs() < 1e-9);
         }
-        assert_eq!(pca.project(x), c, "trait and inherent projection agree");
+        assert_eq!(pca.project(x).unwrap(), c, "trait and inherent projection agree");
     }
     let all = pca.project_all(&data.rows).unwrap();
     assert_eq!((all.rows(), all.cols()), (700, 5));

@@ -73,7 +73,7 @@ fn exact_match_accepts_only_the_identical_phoneme() {
 fn any_rule_delegates_and_round_trips() {
     use Phoneme::*;
     let any = AnyRule::from(classes());
-    assert_eq!(any.name(), "viseme-class");
+    assert_eq!(any.name(), "classes");
     assert_eq!(any.viseme_cost(P, B), Some(1.0));
     let json = serde_json::to_string(&any).unwrap();
     let back: AnyRule = serde_json::from_str(&json).unwrap();
@@ -86,5 +86,5 @@ fn any_rule_delegates_and_round_trips() {
     assert!(err.to_string().contains("phoneme P"), "{err}");
     let exact = AnyRule::from(ExactMatchRule);
     assert_eq!(exact.viseme_cost(P, B), None);
-    assert_eq!(exact.name(), "exact-match");
+    assert_eq!(exact.name(), "exact");
 }

@@ -65,8 +65,8 @@ fn a_crafted_header_cannot_make_the_decoder_allocate() {
     use sha2::Digest;
     bytes.extend_from_slice(&sha2::Sha256::digest(&payload));
     bytes.extend_from_slice(&payload);
-    let err = bundle::decode::<Model>(&bytes, "crafted.tsm").unwrap_err();
-    assert!(matches!(err, BundleError::Decode { .. }), "{err}");
+    let err = Model::from_bytes(&bytes, "crafted.tsm").unwrap_err();
+    assert!(matches!(err, triseme::Error::Bundle(BundleError::Decode { .. })), "{err}");
 }
 
 /// The committed version-2 bundle (`tests/data/model-v2.tsm`, written by

@@ -217,3 +217,13 @@ fn the_window_baselines_train_on_the_model_and_predict_finite_trajectories() {
     assert_eq!(labels[2], b, "frame 2's centre 0.25 s lies in B");
     assert_eq!(labels[7], window::label_of(Phoneme::SIL), "beyond the end");
 }
+
+#[test]
+fn every_rule_has_one_name_in_the_facade_and_the_substitution_crate() {
+    let m = model();
+    for kind in RuleKind::ALL {
+        let rule = triseme::synth::rule_for(m, kind).unwrap();
+        assert_eq!(rule.name(), kind.name());
+        assert_eq!(kind.name().parse::<RuleKind>().unwrap(), kind);
+    }
+}
