@@ -96,9 +96,10 @@ impl Embedding for PcaEmbedding {
         }
         let mut cov = vec![vec![0.0; d]; d];
         for r in points.iter_rows() {
-            for i in 0..d {
-                for j in 0..d {
-                    cov[i][j] += (r[i] - mean[i]) * (r[j] - mean[j]) / (n - 1) as f64;
+            let centred: Vec<f64> = r.iter().zip(&mean).map(|(x, m)| x - m).collect();
+            for (row, &ci) in cov.iter_mut().zip(&centred) {
+                for (c, &cj) in row.iter_mut().zip(&centred) {
+                    *c += ci * cj / (n - 1) as f64;
                 }
             }
         }
@@ -145,10 +146,10 @@ fn jacobi_eigen(mut a: Vec<Vec<f64>>) -> (Vec<f64>, Vec<Vec<f64>>) {
                 let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
                 let t = if theta == 0.0 { 1.0 } else { t };
                 let (c, s) = (1.0 / (t * t + 1.0).sqrt(), t / (t * t + 1.0).sqrt());
-                for k in 0..d {
-                    let (akp, akq) = (a[k][p], a[k][q]);
-                    a[k][p] = c * akp - s * akq;
-                    a[k][q] = s * akp + c * akq;
+                for row in a.iter_mut() {
+                    let (akp, akq) = (row[p], row[q]);
+                    row[p] = c * akp - s * akq;
+                    row[q] = s * akp + c * akq;
                 }
                 for k in 0..d {
                     let (apk, aqk) = (a[p][k], a[q][k]);
