@@ -20,7 +20,7 @@ use triseme_taxonomy::{VisemeGroup, group_separation};
 use crate::args::Args;
 use crate::bench;
 use crate::experiment::run_tool;
-use crate::fsutil::write_atomic;
+use crate::fsutil::write_output;
 
 /// Usage of `cargo xtask experiment permutation`.
 pub const USAGE: &str = "\
@@ -141,7 +141,7 @@ pub fn run(mut args: Args) -> Result<ExitCode> {
     let lips_config = work.join("lips.toml");
     let lips = defaults.replace("space = \"lle\"", "space = \"lips\"");
     ensure!(lips != defaults, "the default configuration has no `space = \"lle\"` line to change");
-    write_atomic(&lips_config, lips.as_bytes())?;
+    write_output(&lips_config, lips.as_bytes())?;
     let taxonomies = triseme_taxonomy::paper_taxonomies();
     let mpeg4 = taxonomies
         .iter()

@@ -20,7 +20,7 @@ use anyhow::{Context, Result, bail, ensure};
 use crate::args::Args;
 use crate::bench;
 use crate::experiment::{relative_path, run_tool, write_list};
-use crate::fsutil::write_atomic;
+use crate::fsutil::write_output;
 
 /// Usage of `cargo xtask experiment tune`.
 pub const USAGE: &str = "\
@@ -438,7 +438,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     } else {
         let page = std::fs::read_to_string(&opts.out)
             .with_context(|| format!("cannot read {}", opts.out.display()))?;
-        write_atomic(&opts.out, splice(&page, &section).as_bytes())?;
+        write_output(&opts.out, splice(&page, &section).as_bytes())?;
         eprintln!("tune: wrote {}", relative_path(&root, &opts.out));
     }
     Ok(ExitCode::SUCCESS)

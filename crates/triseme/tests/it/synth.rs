@@ -244,3 +244,13 @@ fn the_table_bootstrap_is_seeded_bounded_and_marks_what_it_does_not_reproduce() 
     }
     assert_eq!(m.table1_marked(&Default::default()), m.table1());
 }
+
+#[test]
+fn every_rule_has_one_name_in_the_facade_and_the_substitution_crate() {
+    let m = model();
+    for kind in RuleKind::ALL {
+        let rule = triseme::synth::rule_for(m, kind).unwrap();
+        assert_eq!(rule.name(), kind.name());
+        assert_eq!(kind.name().parse::<RuleKind>().unwrap(), kind);
+    }
+}
