@@ -184,11 +184,11 @@ pub(crate) fn recognize(
     bars: &Bars,
 ) -> Result<()> {
     let r = triseme::audio::recognize_file(audio, method)?;
-    triseme_formats::write_alignment_textgrid(
+    triseme::stages::formats::write_alignment_textgrid(
         output,
         &r.alignment,
         r.words.as_deref(),
-        triseme_formats::TextGridFormat::Long,
+        triseme::stages::formats::TextGridFormat::Long,
     )?;
     bars.note(&format!("{}; wrote {}", recognized_note(audio, method, &r), output.display()));
     Ok(())
