@@ -168,7 +168,7 @@ pub fn shortest_path_negative_cosine(
     search(slots, options, range, &mut joiner)
 }
 
-fn validate(slots: &[Vec<Node<'_>>]) -> Result<(), SelectionError> {
+pub(crate) fn validate(slots: &[Vec<Node<'_>>]) -> Result<(), SelectionError> {
     for (slot, nodes) in slots.iter().enumerate() {
         if nodes.is_empty() {
             return Err(SelectionError::EmptySlot { slot });
@@ -181,7 +181,7 @@ fn validate(slots: &[Vec<Node<'_>>]) -> Result<(), SelectionError> {
 }
 
 /// What the driver asks of a concatenation cost: the best predecessor of one node.
-trait Joiner {
+pub(crate) trait Joiner {
     /// Called once per slot `i ≥ 1` with the previous slot's kept predecessors (positions into
     /// its active list, ascending) and their `D`.
     fn begin(&mut self, prev: &[Node<'_>], prev_active: &[usize], preds: &[usize], prev_d: &[f64]);
@@ -359,7 +359,7 @@ const HEAD: usize = 8;
 
 /// The bulk kernel of [`shortest_path_negative_cosine`]. Buffers are reused across slots.
 #[derive(Default)]
-struct CosineJoiner {
+pub(crate) struct CosineJoiner {
     dim: usize,
     head: usize,
     /// `head × n`, coefficient-major: the predecessors' first coefficients.
@@ -489,7 +489,7 @@ impl Joiner for CosineJoiner {
 
 /// The candidates of one slot that the search considers, ascending: after the cap (the `K`
 /// lowest by (θ, index)) and, with a range, Lemma 2's θ pruning.
-fn keep(nodes: &[Node<'_>], cap: Option<NonZeroUsize>, range: Option<f64>) -> Vec<usize> {
+pub(crate) fn keep(nodes: &[Node<'_>], cap: Option<NonZeroUsize>, range: Option<f64>) -> Vec<usize> {
     let mut idx: Vec<usize> = (0..nodes.len()).collect();
     if let Some(cap) = cap
         && cap.get() < nodes.len()

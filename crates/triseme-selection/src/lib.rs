@@ -27,6 +27,7 @@ mod candidates;
 mod concat;
 mod db;
 mod error;
+pub mod incremental;
 mod index;
 pub mod lattice;
 mod select;
@@ -36,6 +37,7 @@ pub use candidates::{Candidate, CandidateOptions, CostTable, Tier, Unit, candida
 pub use concat::{CosineWithDistance, NegativeCosine};
 pub use db::{EntryId, PhoneSpans, TriphoneDb, TriphoneEntry, UtteranceId, UtteranceTrack};
 pub use error::SelectionError;
+pub use incremental::FixedLag;
 pub use index::TriphoneIndex;
 pub use lattice::{Node, Path, SearchOptions, SearchStats, shortest_path, shortest_path_negative_cosine};
 pub use select::{SelectOptions, SelectedSlot, Selection, Selector};

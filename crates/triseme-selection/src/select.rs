@@ -113,6 +113,26 @@ impl<'a> Selector<'a> {
         candidates_within(self.db, self.rule, &self.table, target, &self.options.candidates, None)
     }
 
+    /// The candidate list [`Selector::select`] searches for `target`: with pruning, the prefix
+    /// of [`Selector::candidates`] within Lemma 2's θ window. For streaming selection with
+    /// [`crate::FixedLag`] (which needs the default cost).
+    pub fn slot_candidates(&self, target: &Triphone) -> Result<Vec<Candidate>, SelectionError> {
+        candidates_within(self.db, self.rule, &self.table, target, &self.options.candidates, self.window())
+    }
+
+    /// The lattice nodes of a candidate list.
+    pub fn nodes(&self, list: &[Candidate]) -> Vec<Node<'a>> {
+        list.iter().map(|c| Node { theta: c.theta, join: self.db.join_point(c.unit) }).collect()
+    }
+
+    fn window(&self) -> Option<f64> {
+        let range = self.cost.map_or(Some(2.0), |c| c.range());
+        match (self.options.search.prune, range) {
+            (true, Some(r)) if r.is_finite() && r >= 0.0 => Some(2.0 * r),
+            _ => None,
+        }
+    }
+
     /// The optimal candidate per target (exact minimum of `Σ θ + Σ φ`). An empty target list
     /// gives an empty selection.
     ///
