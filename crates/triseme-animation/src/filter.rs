@@ -75,12 +75,12 @@ impl Default for LowPass {
 
 /// One second-order section, direct form II transposed.
 #[derive(Debug, Clone, Copy)]
-struct Section {
-    b0: f64,
-    b1: f64,
-    b2: f64,
-    a1: f64,
-    a2: f64,
+pub(crate) struct Section {
+    pub(crate) b0: f64,
+    pub(crate) b1: f64,
+    pub(crate) b2: f64,
+    pub(crate) a1: f64,
+    pub(crate) a2: f64,
 }
 
 impl Section {
@@ -145,7 +145,7 @@ impl LowPass {
         1.0 / (1.0 + ratio.powi(2 * self.order as i32))
     }
 
-    fn sections(&self, fps: f64) -> Vec<Section> {
+    pub(crate) fn sections(&self, fps: f64) -> Vec<Section> {
         let k = (std::f64::consts::PI * self.effective_cutoff(fps) / fps).tan();
         let n = self.order;
         (0..n / 2)

@@ -35,6 +35,7 @@ mod expression;
 mod filter;
 mod pipeline;
 mod reconstruct;
+mod stream_filter;
 mod timeline;
 
 pub use compose::{Composition, PhoneChoice, SOURCE_TIME_TOLERANCE, Track, TriphoneSource};
@@ -46,4 +47,5 @@ pub use expression::{
 pub use filter::{DEFAULT_CUTOFF_HZ, DEFAULT_ORDER, LowPass, MAX_PAD_SAMPLES, NYQUIST_FRACTION};
 pub use pipeline::{AnimationParams, DEFAULT_FPS, animate, render_coefficients};
 pub use reconstruct::{FaceLayout, reconstruct};
+pub use stream_filter::{CascadeState, ShortLagLowPass};
 pub use timeline::{MAX_FRAMES, Timeline, denormalise, normalise, smoothstep};
