@@ -282,6 +282,13 @@ pub(crate) fn check(command: &Command) -> Result<()> {
         // Retargeting checks its own output against the rig, the animation and the model
         // (`crate::rig::retarget`: never over an input, atomic write).
         Command::Retarget(_) => Ok(()),
+        Command::Live(a) => match a.output_and_inputs() {
+            Some((output, inputs)) => {
+                plain_output(output, "the animation")?;
+                not_an_input(output, false, &inputs)
+            }
+            None => Ok(()),
+        },
         Command::Synth(a) => synth(a),
         Command::Eval(a) => eval(a),
         Command::Demo { output, corpus, .. } => not_an_input(output, true, &[("corpus", corpus)]),

@@ -5,6 +5,7 @@ mod alignment_args;
 mod batch;
 mod commands;
 mod guard;
+mod live;
 mod progress;
 mod rig;
 mod values;
@@ -140,6 +141,8 @@ enum Command {
     Embed(EmbedCommand),
     /// Animate a glTF rig (.glb) whose morph targets have ARKit names with synthesised lip sync.
     Retarget(rig::RetargetArgs),
+    /// Stream lip sync from live audio (stdin PCM or --input WAV): frames as JSON lines as soon as they are final.
+    Live(live::LiveArgs),
 }
 
 #[derive(Subcommand)]
@@ -438,6 +441,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Eval(args) => commands::eval(args, &bars)?,
         Command::Embed(cmd) => commands::embed(cmd, &bars)?,
         Command::Retarget(args) => rig::retarget(args, &bars)?,
+        Command::Live(args) => live::run(args, &bars)?,
         Command::View { animation, audio, output, title } => {
             let info = triseme_view::write_page_from_files(&output, &animation, audio.as_deref(), &title)?;
             triseme::Progress::note(

@@ -40,6 +40,14 @@ pub(crate) fn holdout(s: &str) -> Result<Holdout, String> {
     s.parse::<Holdout>().map_err(|e| e.to_string())
 }
 
+/// A finite number at or above 0 (a look-ahead in seconds).
+pub(crate) fn non_negative(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(format!("{s:?}: expected a finite number >= 0")),
+    }
+}
+
 /// A finite number above 0 (frames per second).
 pub(crate) fn positive(s: &str) -> Result<f64, String> {
     match s.trim().parse::<f64>() {

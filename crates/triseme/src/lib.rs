@@ -21,6 +21,7 @@ pub mod preview;
 pub mod progress;
 pub mod rig;
 pub mod stability;
+pub mod stream;
 pub mod synth;
 pub mod text;
 pub mod window;

@@ -430,43 +430,69 @@ impl<'m> Synthesizer<'m> {
         if k <= 1 {
             return Ok(chosen.into_iter().map(|u| vec![u]).collect());
         }
-        let db = &self.model.db;
-        let selector = Selector::with_table(db, &self.rule, &self.table)?;
-        let cost = triseme_selection::NegativeCosine;
+        let selector = Selector::with_table(&self.model.db, &self.rule, &self.table)?;
         let mut out = Vec::with_capacity(chosen.len());
         for (i, slot) in selection.slots.iter().enumerate() {
-            // Candidates come sorted by θ and φ only spans [−2, 2] per side: once k − 1 are
-            // scored, one whose weighted θ alone exceeds the worst kept score by more than
-            // the φ span cannot enter, nor can any after it.
-            let mut scored: Vec<(f64, usize, Unit)> = Vec::new();
-            let span = if i > 0 { 2.0 } else { 0.0 } + if i + 1 < chosen.len() { 2.0 } else { 0.0 };
-            for (j, c) in selector.candidates(&slot.target)?.into_iter().enumerate() {
-                if c.unit == slot.candidate.unit {
-                    continue;
-                }
-                if scored.len() >= k - 1 {
-                    scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-                    scored.truncate(k - 1);
-                    if THETA_WEIGHT * c.theta - span / 2.0 > scored[k - 2].0 {
-                        break;
-                    }
-                }
-                let here = db.join_point(c.unit);
-                let mut local = THETA_WEIGHT * c.theta;
-                if i > 0 {
-                    local += triseme_core::ConcatenationCost::cost(&cost, db.join_point(chosen[i - 1]), here);
-                }
-                if i + 1 < chosen.len() {
-                    local += triseme_core::ConcatenationCost::cost(&cost, here, db.join_point(chosen[i + 1]));
-                }
-                scored.push((local, j, c.unit));
-            }
-            scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-            let mut units = vec![slot.candidate.unit];
-            units.extend(scored.into_iter().take(k - 1).map(|(_, _, u)| u));
-            out.push(units);
+            let prev = i.checked_sub(1).map(|p| chosen[p]);
+            let next = chosen.get(i + 1).copied();
+            out.push(self.rank_slot(&selector, &slot.target, slot.candidate.unit, prev, next, k)?);
         }
         Ok(out)
+    }
+
+    /// The model, a selector over its table, the target predictor and the closed shapes: what
+    /// the streaming synthesis ([`crate::stream`]) shares with this synthesizer.
+    pub(crate) fn stream_parts(
+        &self,
+    ) -> Result<(&'m Model, Selector<'_>, Option<&triseme_window::WindowModel>, &[(Phoneme, Vec<f64>)]), Error> {
+        let selector = Selector::with_table(&self.model.db, &self.rule, &self.table)?;
+        Ok((self.model, selector, self.window.as_deref(), &self.closed))
+    }
+
+    /// One slot of [`Synthesizer::ranked_units`]: `chosen` followed by up to `k − 1` other
+    /// candidates of `target` by θ + φ(`prev` → it) + φ(it → `next`) (the neighbours' chosen
+    /// units, `None` at an end). Shared with the streaming synthesis ([`crate::stream`]).
+    pub(crate) fn rank_slot(
+        &self,
+        selector: &Selector<'_>,
+        target: &triseme_core::Triphone,
+        chosen: Unit,
+        prev: Option<Unit>,
+        next: Option<Unit>,
+        k: usize,
+    ) -> Result<Vec<Unit>, Error> {
+        let db = &self.model.db;
+        let cost = triseme_selection::NegativeCosine;
+        // Candidates come sorted by θ and φ only spans [−2, 2] per side: once k − 1 are
+        // scored, one whose weighted θ alone exceeds the worst kept score by more than
+        // the φ span cannot enter, nor can any after it.
+        let mut scored: Vec<(f64, usize, Unit)> = Vec::new();
+        let span = if prev.is_some() { 2.0 } else { 0.0 } + if next.is_some() { 2.0 } else { 0.0 };
+        for (j, c) in selector.candidates(target)?.into_iter().enumerate() {
+            if c.unit == chosen {
+                continue;
+            }
+            if scored.len() >= k - 1 {
+                scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                scored.truncate(k - 1);
+                if THETA_WEIGHT * c.theta - span / 2.0 > scored[k - 2].0 {
+                    break;
+                }
+            }
+            let here = db.join_point(c.unit);
+            let mut local = THETA_WEIGHT * c.theta;
+            if let Some(p) = prev {
+                local += triseme_core::ConcatenationCost::cost(&cost, db.join_point(p), here);
+            }
+            if let Some(n) = next {
+                local += triseme_core::ConcatenationCost::cost(&cost, here, db.join_point(n));
+            }
+            scored.push((local, j, c.unit));
+        }
+        scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let mut units = vec![chosen];
+        units.extend(scored.into_iter().take(k - 1).map(|(_, _, u)| u));
+        Ok(units)
     }
 }
 

@@ -4,6 +4,7 @@ mod bad_input;
 mod characters;
 mod demo;
 mod end_to_end;
+mod live;
 mod newcomer;
 mod reliability;
 

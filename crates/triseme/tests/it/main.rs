@@ -8,6 +8,7 @@ mod holdout;
 mod interop;
 mod planted;
 mod reliability;
+mod stream;
 mod synth;
 
 use std::path::{Path, PathBuf};
