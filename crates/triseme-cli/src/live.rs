@@ -27,7 +27,7 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
-use triseme::Model;
+use triseme::{Model, Progress};
 use triseme::stream::{Stream, StreamFrame};
 use triseme::synth::{SynthOptions, Synthesizer};
 use triseme_core::{Matrix, PhoneSegment};
@@ -311,7 +311,7 @@ pub(crate) fn run(args: LiveArgs, bars: &Bars) -> Result<()> {
         stdout_open: true,
     };
     if args.format == LiveFormat::Arkit {
-        let names = serde_json::json!({ "names": triseme_rig::arkit::ARKIT_NAMES });
+        let names = serde_json::json!({ "names": triseme_rig::arkit::ARKIT_NAMES.to_vec() });
         writeln!(sink.out, "{names}").context("writing to stdout")?;
     }
     let paced = args.input.is_none() || args.realtime;

@@ -760,3 +760,29 @@ impl Recognizer {
         Ok(self.inner.finish()?.into_iter().map(|p| p.segment).collect())
     }
 }
+
+/// The coefficients (`frames × k`) of `phones` streamed phone by phone with `lookahead`, on the
+/// timeline `phones.start() + (n + ½)/fps`: the last frame held (or the extra ones dropped)
+/// when the phones end elsewhere than `frames` says. For evaluation (`triseme::eval::Method`).
+pub fn stream_coefficients(
+    synth: &Synthesizer<'_>,
+    options: &SynthOptions,
+    lookahead: Option<f64>,
+    phones: &[PhoneSegment],
+    frames: usize,
+) -> Result<Matrix, Error> {
+    let mut s = Stream::new(synth, options, lookahead)?;
+    let mut rows: Vec<Vec<f64>> = Vec::new();
+    for p in phones {
+        rows.extend(s.push(p.phoneme, p.start, p.end)?.into_iter().map(|f| f.coefficients));
+    }
+    rows.extend(s.finish()?.into_iter().map(|f| f.coefficients));
+    let k = rows.first().map_or(0, Vec::len);
+    let mut out = Matrix::zeros(frames, k);
+    for n in 0..frames {
+        if let Some(r) = rows.get(n.min(rows.len().saturating_sub(1))) {
+            out.row_mut(n).copy_from_slice(r);
+        }
+    }
+    Ok(out)
+}

@@ -1,0 +1,123 @@
+//! LVE of streaming synthesis against offline synthesis of the same input (issue 15,
+//! `docs/live.md`): held-out utterances of a corpus, scored by `triseme::eval` (3-D).
+//!
+//! `cargo run --release -p triseme --example live_eval -- MODEL CORPUS (--holdout P% | --only LIST)
+//! [--lookahead 0.05,0.15,…]` scores offline synthesis from the reference alignment and the
+//! stream fed the same phones at each look-ahead. With `--features pocketsphinx` and `--audio`
+//! (the corpus's `audio/<utt>.wav` and transcripts), also offline synthesis from audio +
+//! transcript (the offline PocketSphinx aligner) and the live route (the streaming recogniser
+//! into the stream).
+
+use std::collections::HashMap;
+use std::path::PathBuf;
+
+use triseme::eval::{Method, evaluate_methods};
+use triseme::{Model, RuleKind, SynthOptions, Synthesizer};
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let usage = "usage: live_eval MODEL CORPUS (--holdout P% | --only LIST) [--lookahead a,b] [--audio] [--recognizer-lag N]";
+    let model = Model::load(&PathBuf::from(args.first().expect(usage))).expect("model");
+    let corpus_dir = PathBuf::from(args.get(1).expect(usage));
+    let flag = |name: &str| args.iter().position(|a| a == name).and_then(|i| args.get(i + 1)).cloned();
+    let config = model.config().expect("config");
+    let mut corpus = triseme::corpus::load(&corpus_dir, &config.corpus, &|| {}).expect("corpus");
+    if let Some(h) = flag("--holdout") {
+        let names = triseme::holdout::select(&corpus, h.parse().expect("--holdout")).expect("holdout");
+        corpus = corpus.split(&names).expect("split").1;
+    }
+    if let Some(list) = flag("--only") {
+        let names: Vec<String> =
+            std::fs::read_to_string(list).expect("--only").lines().map(|l| l.trim().to_owned()).filter(|l| !l.is_empty()).collect();
+        corpus = corpus.split(&names).expect("split").1;
+    }
+    let overlap = corpus.utterances.iter().filter(|u| model.utterances.contains(&u.name)).count();
+    assert_eq!(overlap, 0, "{overlap} evaluated utterances are in the model's training set");
+    let lookaheads: Vec<f64> = flag("--lookahead")
+        .unwrap_or_else(|| "0.15".into())
+        .split(',')
+        .map(|s| s.parse().expect("--lookahead"))
+        .collect();
+    let synth = Synthesizer::new(&model, RuleKind::Quartet).expect("synth");
+    let options = SynthOptions::default();
+    let mut methods = vec![Method::synth("offline", &synth, options.clone())];
+    for &la in &lookaheads {
+        let (synth, options) = (&synth, options.clone());
+        methods.push(Method {
+            name: format!("stream-{:03.0}ms", la * 1e3),
+            predict: Box::new(move |a, fps, n| {
+                let o = SynthOptions { fps, ..options.clone() };
+                triseme::stream::stream_coefficients(synth, &o, Some(la), a.segments(), n)
+            }),
+        });
+    }
+    let audio = args.iter().any(|a| a == "--audio");
+    #[cfg(feature = "pocketsphinx")]
+    let lag: u32 = flag("--recognizer-lag").map_or(10, |s| s.parse().expect("--recognizer-lag"));
+    // Which utterance an alignment belongs to (the methods see only the alignment).
+    let manifest = std::fs::read_to_string(corpus_dir.join("manifest.tsv")).unwrap_or_default();
+    let texts: HashMap<&str, &str> = manifest
+        .lines()
+        .skip(1)
+        .filter_map(|l| {
+            let f: Vec<&str> = l.split('\t').collect();
+            Some((*f.first()?, *f.get(5)?))
+        })
+        .collect();
+    let by_alignment: HashMap<String, (PathBuf, String)> = corpus
+        .utterances
+        .iter()
+        .map(|u| {
+            let text = texts.get(u.name.as_str()).copied().unwrap_or_default().to_owned();
+            (format!("{:?}", u.phones.segments()), (corpus_dir.join(format!("audio/{}.wav", u.name)), text))
+        })
+        .collect();
+    if audio {
+        #[cfg(not(feature = "pocketsphinx"))]
+        panic!("--audio needs --features pocketsphinx");
+        #[cfg(feature = "pocketsphinx")]
+        {
+            let (synth, options, map) = (&synth, options.clone(), &by_alignment);
+            methods.push(Method {
+                name: "offline-audio".into(),
+                predict: Box::new(move |a, fps, n| {
+                    let (wav, text) = &map[&format!("{:?}", a.segments())];
+                    let aligned = triseme::audio::align_file(wav, text)?;
+                    let o = SynthOptions { fps, ..options.clone() };
+                    // Offline synthesis of the audio's alignment, frames on the reference timeline.
+                    triseme::stream::stream_coefficients(synth, &o, None, aligned.alignment.segments(), n)
+                }),
+            });
+            let (synth, options) = (&synth, options.clone());
+            for &la in &lookaheads {
+                let options = options.clone();
+                methods.push(Method {
+                    name: format!("live-audio-{:03.0}ms", la * 1e3),
+                    predict: Box::new(move |a, fps, n| {
+                        let (wav, text) = &map[&format!("{:?}", a.segments())];
+                        let pcm = triseme::stream::read_wav_pcm16(wav)?;
+                        let mut r = triseme::stream::Recognizer::new(Some(text), lag)?;
+                        let mut phones = Vec::new();
+                        for c in pcm.chunks(160) {
+                            phones.extend(r.push(c)?);
+                        }
+                        phones.extend(r.finish()?);
+                        let o = SynthOptions { fps, ..options.clone() };
+                        triseme::stream::stream_coefficients(synth, &o, Some(la), &phones, n)
+                    }),
+                });
+            }
+        }
+    }
+    let _ = &by_alignment;
+    let report = evaluate_methods(&model, &corpus, &methods).expect("eval");
+    let base = report.pooled["offline"].lve;
+    let base_audio = report.pooled.get("offline-audio").map(|m| m.lve);
+    println!("{} utterances, {} skipped", report.utterances.len(), report.skipped.len());
+    println!("method\tLVE px²\tr opening\tLVE / offline");
+    for name in &report.order {
+        let m = &report.pooled[name];
+        let reference = if name.contains("audio") { base_audio.unwrap_or(base) } else { base };
+        println!("{name}\t{:.3}\t{:.3}\t{:.3}", m.lve, m.opening_correlation, m.lve / reference);
+    }
+}
