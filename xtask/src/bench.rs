@@ -699,7 +699,10 @@ fn time_runs(
 }
 
 /// Entry point of `cargo xtask bench`.
-pub fn run(args: Args) -> Result<ExitCode> {
+pub fn run(mut args: Args) -> Result<ExitCode> {
+    if args.flag("live") {
+        return crate::bench_live::run(args);
+    }
     let root = workspace_root();
     let opts = Options::parse(args, &root)?;
     let work = target_dir(&root).join("xtask-bench");

@@ -78,7 +78,9 @@ mod tests {
     use triseme_core::Matrix;
 
     fn signal(n: usize) -> Vec<f64> {
-        (0..n).map(|i| (i as f64 * 0.7).sin() + 0.5 * (i as f64 * 2.3).cos() + (i as f64 * 0.11).sin()).collect()
+        (0..n)
+            .map(|i| (i as f64 * 0.7).sin() + 0.5 * (i as f64 * 2.3).cos() + (i as f64 * 0.11).sin())
+            .collect()
     }
 
     /// Short-lag output of `x` at every frame with lag `lag`.

@@ -27,9 +27,9 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
-use triseme::{Model, Progress};
 use triseme::stream::{Stream, StreamFrame};
 use triseme::synth::{SynthOptions, Synthesizer};
+use triseme::{Model, Progress};
 use triseme_core::{Matrix, PhoneSegment};
 
 use crate::progress::Bars;
@@ -80,6 +80,10 @@ pub(crate) struct LiveArgs {
     /// Seconds of phones the stream waits for past a frame before it emits it.
     #[arg(long, default_value_t = triseme::stream::DEFAULT_LOOKAHEAD, value_parser = crate::values::non_negative)]
     lookahead: f64,
+    /// Emit a frame at the latest this many seconds after its audio, known phones or not
+    /// (then computed from what is known); "none" waits for the phones.
+    #[arg(long, default_value = "none", value_parser = deadline)]
+    deadline: Deadline,
     /// The recogniser's look-ahead in 10 ms frames before a phone is final.
     #[arg(long, default_value_t = 10)]
     recognizer_lag: u32,
@@ -92,6 +96,9 @@ pub(crate) struct LiveArgs {
     /// Synthesis method (as `synth --synthesis`).
     #[arg(long, ignore_case = true)]
     synthesis: Option<triseme::SynthMode>,
+    /// Also write every frame's latency (ms, one per line) here at the end (for benchmarks).
+    #[arg(long)]
+    latencies: Option<PathBuf>,
     /// With -o: refuse to keep more than this many frames (-o holds every frame until the end).
     #[arg(long, default_value_t = crate::guard::DEFAULT_MAX_FRAMES)]
     max_frames: usize,
@@ -99,7 +106,9 @@ pub(crate) struct LiveArgs {
 
 impl LiveArgs {
     /// `-o` and the inputs it must not overwrite (for `crate::guard`).
-    pub(crate) fn output_and_inputs(&self) -> Option<(&std::path::Path, Vec<(&'static str, &std::path::Path)>)> {
+    pub(crate) fn output_and_inputs(
+        &self,
+    ) -> Option<(&std::path::Path, Vec<(&'static str, &std::path::Path)>)> {
         let output = self.output.as_deref()?;
         let mut inputs: Vec<(&'static str, &std::path::Path)> = vec![("model", &self.model)];
         if let Some(i) = &self.input {
@@ -108,8 +117,22 @@ impl LiveArgs {
         if let Some(p) = &self.phones {
             inputs.push(("--phones timing", p));
         }
+        if let Some(p) = &self.latencies {
+            inputs.push(("--latencies output", p));
+        }
         Some((output, inputs))
     }
+}
+
+/// `--deadline`: seconds, or none.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Deadline(Option<f64>);
+
+fn deadline(s: &str) -> Result<Deadline, String> {
+    if s.trim().eq_ignore_ascii_case("none") {
+        return Ok(Deadline(None));
+    }
+    crate::values::non_negative(s).map(|v| Deadline(Some(v)))
 }
 
 /// Where the phones come from.
@@ -279,7 +302,8 @@ pub(crate) fn run(args: LiveArgs, bars: &Bars) -> Result<()> {
     let config = model.config()?;
     let phones = match &args.phones {
         Some(path) => {
-            let read = triseme::corpus::read_alignment_with(path, &args.read.options(&config.corpus.phone_tier))?;
+            let read =
+                triseme::corpus::read_alignment_with(path, &args.read.options(&config.corpus.phone_tier))?;
             bars.note(&format!("{}: {}", path.display(), read.note()));
             Phones::Timed(read.phones.into_segments().into())
         }
@@ -288,7 +312,18 @@ pub(crate) fn run(args: LiveArgs, bars: &Bars) -> Result<()> {
     let synth = Synthesizer::new(&model, args.rule)?;
     let mode = crate::commands::resolve_mode(args.synthesis, None, &synth, bars);
     let options = SynthOptions { fps: args.fps.unwrap_or(config.corpus.fps), ..SynthOptions::mode(mode) };
-    let mut stream = Stream::new(&synth, &options, Some(args.lookahead))?;
+    let mut stream = Stream::new(&synth, &options, Some(args.lookahead))?.with_deadline(args.deadline.0)?;
+    if matches!(phones, Phones::Timed(_)) {
+        // The timing file's own start (its first phone) is the timeline's, as for `synth`.
+    } else {
+        stream = stream.with_start(0.0)?;
+    }
+    // With a timing file, the clock the deadline reads stops at its end (no frames past it).
+    let timing_end = match &phones {
+        Phones::Timed(q) => q.back().map_or(0.0, |p| p.end),
+        #[cfg(feature = "pocketsphinx")]
+        Phones::Recognised(_) => f64::INFINITY,
+    };
     let mut audio = match &args.input {
         Some(path) => Audio::Clip { samples: triseme::stream::read_wav_pcm16(path)?, at: 0 },
         None => Audio::Stdin(std::io::stdin().lock()),
@@ -353,6 +388,7 @@ pub(crate) fn run(args: LiveArgs, bars: &Bars) -> Result<()> {
                 }
             }
         }
+        out.extend(stream.advance(end.min(timing_end))?);
         sink.write(out, &clock)?;
         busy += now.elapsed();
     }
@@ -383,7 +419,10 @@ pub(crate) fn run(args: LiveArgs, bars: &Bars) -> Result<()> {
         }
     }
     if stream.horizon().is_none() {
-        bail!("no phones came out of the input ({:.2} s of audio), so there is nothing to animate", clock.pushed);
+        bail!(
+            "no phones came out of the input ({:.2} s of audio), so there is nothing to animate",
+            clock.pushed
+        );
     }
     out.extend(stream.finish()?);
     sink.write(out, &clock)?;
@@ -392,18 +431,25 @@ pub(crate) fn run(args: LiveArgs, bars: &Bars) -> Result<()> {
         let rows = data.len() / sink.dim.max(1);
         let coefficients = Matrix::new(rows, sink.dim, data)?;
         let frames = triseme::stream::landmarks(&model, &coefficients)?;
-        let animation = triseme_core::Animation { fps: options.fps, frames, coefficients: Some(coefficients) };
+        let animation =
+            triseme_core::Animation { fps: options.fps, frames, coefficients: Some(coefficients) };
         crate::commands::about(triseme::export::write(&model, &animation, path), "writing", path)?;
     }
     let mut lat = std::mem::take(&mut sink.latency);
+    if let Some(path) = &args.latencies {
+        let text: String = lat.iter().map(|v| format!("{v:.3}\n")).collect();
+        triseme_formats::atomic::write_with(path, |w| w.write_all(text.as_bytes()))
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
     lat.sort_by(f64::total_cmp);
     let audio_s = clock.pushed;
     eprintln!(
-        "latency p50 {:.0} ms p95 {:.0} ms ({} clock, look-ahead {:.0} ms; {} frames, {:.2} s of audio, {:.3} s busy = {:.3}× real time)",
+        "latency p50 {:.0} ms p95 {:.0} ms ({} clock, look-ahead {:.0} ms, deadline {}; {} frames, {:.2} s of audio, {:.3} s busy = {:.3}× real time)",
         percentile(&lat, 50.0),
         percentile(&lat, 95.0),
         if paced { "wall" } else { "audio" },
         args.lookahead * 1e3,
+        args.deadline.0.map_or_else(|| "none".to_owned(), |d| format!("{:.0} ms", d * 1e3)),
         sink.frames,
         audio_s,
         busy.as_secs_f64(),

@@ -27,8 +27,12 @@ fn main() {
         corpus = corpus.split(&names).expect("split").1;
     }
     if let Some(list) = flag("--only") {
-        let names: Vec<String> =
-            std::fs::read_to_string(list).expect("--only").lines().map(|l| l.trim().to_owned()).filter(|l| !l.is_empty()).collect();
+        let names: Vec<String> = std::fs::read_to_string(list)
+            .expect("--only")
+            .lines()
+            .map(|l| l.trim().to_owned())
+            .filter(|l| !l.is_empty())
+            .collect();
         corpus = corpus.split(&names).expect("split").1;
     }
     let overlap = corpus.utterances.iter().filter(|u| model.utterances.contains(&u.name)).count();
@@ -38,23 +42,6 @@ fn main() {
         .split(',')
         .map(|s| s.parse().expect("--lookahead"))
         .collect();
-    let synth = Synthesizer::new(&model, RuleKind::Quartet).expect("synth");
-    let options = SynthOptions::default();
-    let mut methods = vec![Method::synth("offline", &synth, options.clone())];
-    for &la in &lookaheads {
-        let (synth, options) = (&synth, options.clone());
-        methods.push(Method {
-            name: format!("stream-{:03.0}ms", la * 1e3),
-            predict: Box::new(move |a, fps, n| {
-                let o = SynthOptions { fps, ..options.clone() };
-                triseme::stream::stream_coefficients(synth, &o, Some(la), a.segments(), n)
-            }),
-        });
-    }
-    let audio = args.iter().any(|a| a == "--audio");
-    #[cfg(feature = "pocketsphinx")]
-    let lag: u32 = flag("--recognizer-lag").map_or(10, |s| s.parse().expect("--recognizer-lag"));
-    // Which utterance an alignment belongs to (the methods see only the alignment).
     let manifest = std::fs::read_to_string(corpus_dir.join("manifest.tsv")).unwrap_or_default();
     let texts: HashMap<&str, &str> = manifest
         .lines()
@@ -72,38 +59,101 @@ fn main() {
             (format!("{:?}", u.phones.segments()), (corpus_dir.join(format!("audio/{}.wav", u.name)), text))
         })
         .collect();
+    let synth = Synthesizer::new(&model, RuleKind::Quartet).expect("synth");
+    let mode: triseme::SynthMode =
+        flag("--synthesis").map_or(triseme::SynthMode::Hybrid, |s| s.parse().expect("--synthesis"));
+    let mut options = SynthOptions::mode(mode);
+    if args.iter().any(|a| a == "--no-filter") {
+        options.cutoff_hz = None;
+    }
+    let mut methods = vec![Method::synth("offline", &synth, options.clone())];
+    for &la in &lookaheads {
+        let (synth, options) = (&synth, options.clone());
+        methods.push(Method {
+            name: format!("stream-{:03.0}ms", la * 1e3),
+            predict: Box::new(move |a, fps, n| {
+                let o = SynthOptions { fps, ..options.clone() };
+                triseme::stream::stream_coefficients(synth, &o, Some(la), a.segments(), n)
+            }),
+        });
+    }
+    let deadline: Option<f64> = flag("--deadline").map(|s| s.parse().expect("--deadline"));
+    if let Some(d) = deadline {
+        for &la in &lookaheads {
+            let (synth, options) = (&synth, options.clone());
+            methods.push(Method {
+                name: format!("stream-{:03.0}ms-deadline-{:03.0}ms", la * 1e3, d * 1e3),
+                predict: Box::new(move |a, fps, n| {
+                    // Phones released when a 10 ms clock reaches their end, as by `live --phones`.
+                    let o = SynthOptions { fps, ..options.clone() };
+                    let mut s = triseme::stream::Stream::new(synth, &o, Some(la))?.with_deadline(Some(d))?;
+                    let segs = a.segments();
+                    let (mut rows, mut next) = (Vec::new(), 0);
+                    let mut tick = 0usize;
+                    while next < segs.len() {
+                        tick += 1;
+                        let clock = (tick as f64 * 0.01).min(a.end());
+                        while next < segs.len() && segs[next].end <= clock + 1e-9 {
+                            rows.extend(s.push(segs[next].phoneme, segs[next].start, segs[next].end)?);
+                            next += 1;
+                        }
+                        rows.extend(s.advance(clock)?);
+                    }
+                    rows.extend(s.finish()?);
+                    Ok(to_matrix(rows, n))
+                }),
+            });
+        }
+    }
+    let audio = args.iter().any(|a| a == "--audio");
+    #[cfg(feature = "pocketsphinx")]
+    let lag: u32 = flag("--recognizer-lag").map_or(10, |s| s.parse().expect("--recognizer-lag"));
+    // Which utterance an alignment belongs to (the methods see only the alignment).
     if audio {
         #[cfg(not(feature = "pocketsphinx"))]
         panic!("--audio needs --features pocketsphinx");
         #[cfg(feature = "pocketsphinx")]
         {
-            let (synth, options, map) = (&synth, options.clone(), &by_alignment);
+            let (s, map) = (&synth, &by_alignment);
+            let opts = options.clone();
             methods.push(Method {
                 name: "offline-audio".into(),
                 predict: Box::new(move |a, fps, n| {
                     let (wav, text) = &map[&format!("{:?}", a.segments())];
                     let aligned = triseme::audio::align_file(wav, text)?;
-                    let o = SynthOptions { fps, ..options.clone() };
+                    let o = SynthOptions { fps, ..opts.clone() };
                     // Offline synthesis of the audio's alignment, frames on the reference timeline.
-                    triseme::stream::stream_coefficients(synth, &o, None, aligned.alignment.segments(), n)
+                    triseme::stream::stream_coefficients(s, &o, None, aligned.alignment.segments(), n)
                 }),
             });
-            let (synth, options) = (&synth, options.clone());
             for &la in &lookaheads {
                 let options = options.clone();
                 methods.push(Method {
-                    name: format!("live-audio-{:03.0}ms", la * 1e3),
+                    name: format!(
+                        "live-audio-{:03.0}ms{}",
+                        la * 1e3,
+                        deadline.map_or(String::new(), |d| format!("-deadline-{:03.0}ms", d * 1e3))
+                    ),
                     predict: Box::new(move |a, fps, n| {
                         let (wav, text) = &map[&format!("{:?}", a.segments())];
                         let pcm = triseme::stream::read_wav_pcm16(wav)?;
                         let mut r = triseme::stream::Recognizer::new(Some(text), lag)?;
-                        let mut phones = Vec::new();
-                        for c in pcm.chunks(160) {
-                            phones.extend(r.push(c)?);
-                        }
-                        phones.extend(r.finish()?);
                         let o = SynthOptions { fps, ..options.clone() };
-                        triseme::stream::stream_coefficients(synth, &o, Some(la), &phones, n)
+                        let mut st = triseme::stream::Stream::new(s, &o, Some(la))?
+                            .with_deadline(deadline)?
+                            .with_start(0.0)?;
+                        let mut rows = Vec::new();
+                        for (i, c) in pcm.chunks(160).enumerate() {
+                            for p in r.push(c)? {
+                                rows.extend(st.push(p.phoneme, p.start, p.end)?);
+                            }
+                            rows.extend(st.advance((i * 160 + c.len()) as f64 / 16_000.0)?);
+                        }
+                        for p in r.finish()? {
+                            rows.extend(st.push(p.phoneme, p.start, p.end)?);
+                        }
+                        rows.extend(st.finish()?);
+                        Ok(to_matrix(rows, n))
                     }),
                 });
             }
@@ -120,4 +170,16 @@ fn main() {
         let reference = if name.contains("audio") { base_audio.unwrap_or(base) } else { base };
         println!("{name}\t{:.3}\t{:.3}\t{:.3}", m.lve, m.opening_correlation, m.lve / reference);
     }
+}
+
+/// Streamed frames as `n` rows (the last held, extra ones dropped).
+fn to_matrix(rows: Vec<triseme::stream::StreamFrame>, n: usize) -> triseme_core::Matrix {
+    let k = rows.first().map_or(0, |f| f.coefficients.len());
+    let mut out = triseme_core::Matrix::zeros(n, k);
+    for i in 0..n {
+        if let Some(r) = rows.get(i.min(rows.len().saturating_sub(1))) {
+            out.row_mut(i).copy_from_slice(&r.coefficients);
+        }
+    }
+    out
 }

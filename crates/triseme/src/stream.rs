@@ -55,7 +55,7 @@ use triseme_animation::{
     CascadeState, Composition, FaceLayout, LowPass, PhoneChoice, ShortLagLowPass, Timeline, Track,
     TriphoneSource,
 };
-use triseme_core::{Alignment, LandmarkSeq, Matrix, Phoneme, PhoneSegment, Triphone};
+use triseme_core::{Alignment, LandmarkSeq, Matrix, PhoneSegment, Phoneme, Triphone};
 use triseme_selection::{Candidate, FixedLag, Selector, Unit};
 
 use crate::guided::GuideOptions;
@@ -67,6 +67,10 @@ pub const DEFAULT_LOOKAHEAD: f64 = 0.15;
 
 /// The longest backward pass of the short-lag low-pass (frames).
 pub const MAX_FILTER_LAG: usize = 16;
+
+/// The most frames a deadline may emit past the newest phone's end (a guard against a clock
+/// far ahead of the phones: 10 s at 25 fps).
+pub const MAX_FRAMES_AHEAD: usize = 250;
 
 /// The most phones a stream holds undecided before it refuses more.
 pub const MAX_HELD_PHONES: usize = 4096;
@@ -104,6 +108,9 @@ pub struct Stream<'s> {
     guide: Option<GuideOptions>,
     average: usize,
     lookahead: Option<f64>,
+    /// The input clock ([`Stream::advance`]) and the deadline behind it.
+    clock: Option<f64>,
+    deadline: Option<f64>,
     filter: Option<(LowPass, ShortLagLowPass)>,
     lag: FixedLag<'s>,
     held: VecDeque<Held>,
@@ -148,7 +155,10 @@ impl<'s> Stream<'s> {
         }
         triseme_animation::Timeline::new(0.0, options.fps, 1)?;
         if !options.expressions.is_empty() {
-            return Err(refuse("expressions are not applied to a stream; add them offline (`triseme synth --expression`)".into()));
+            return Err(refuse(
+                "expressions are not applied to a stream; add them offline (`triseme synth --expression`)"
+                    .into(),
+            ));
         }
         if let Some(g) = &options.guide {
             g.validate()?;
@@ -185,6 +195,8 @@ impl<'s> Stream<'s> {
             guide: options.guide,
             average,
             lookahead,
+            clock: None,
+            deadline: None,
             filter,
             lag: FixedLag::new(&search.search),
             held: VecDeque::new(),
@@ -195,6 +207,51 @@ impl<'s> Stream<'s> {
             forward: Vec::new(),
             past: VecDeque::new(),
         })
+    }
+
+    /// Bounds the latency with a deadline: once the input clock ([`Stream::advance`]) is
+    /// `deadline` seconds past a frame, the frame is emitted even if the phones do not reach
+    /// the look-ahead past it yet (a phone still in progress, a recogniser's delay): it is then
+    /// computed from what is known, the time past the newest phone holding that phone's end.
+    /// `None` (the default) waits for the phones.
+    pub fn with_deadline(mut self, deadline: Option<f64>) -> Result<Stream<'s>, Error> {
+        if let Some(d) = deadline
+            && !(d.is_finite() && d >= 0.0)
+        {
+            return Err(refuse(format!("deadline {d} s must be finite and >= 0")));
+        }
+        self.deadline = deadline;
+        Ok(self)
+    }
+
+    /// Puts the timeline's start (frame `n` at `start + (n + ½)/fps`) at `start` instead of the
+    /// first phone's start: a live input's clock starts with its audio. A first phone that
+    /// starts later gets a `SIL` phone before it; with a deadline, frames the clock passes before
+    /// any phone is known are the mean face.
+    pub fn with_start(mut self, start: f64) -> Result<Stream<'s>, Error> {
+        if !(start.is_finite() && start >= 0.0) || !self.held.is_empty() {
+            return Err(refuse(format!(
+                "start {start} s must be finite, >= 0 and set before the first phone"
+            )));
+        }
+        self.start = Some(start);
+        Ok(self)
+    }
+
+    /// Tells the stream that the input (the audio) has reached `clock` seconds, and returns the
+    /// frames the deadline ([`Stream::with_deadline`]) makes final. A clock going backwards is
+    /// ignored.
+    pub fn advance(&mut self, clock: f64) -> Result<Vec<StreamFrame>, Error> {
+        if !clock.is_finite() {
+            return Err(refuse(format!("clock {clock} s must be finite")));
+        }
+        if self.clock.is_none_or(|c| clock > c) {
+            self.clock = Some(clock);
+        }
+        if self.finished || self.deadline.is_none() {
+            return Ok(Vec::new());
+        }
+        self.emit()
     }
 
     /// Phones held now (undecided ones and the context kept for them).
@@ -238,6 +295,20 @@ impl<'s> Stream<'s> {
         }
         let tol = triseme_core::BOUNDARY_TOLERANCE;
         let mut start = start;
+        if self.held.is_empty()
+            && let Some(s0) = self.start
+        {
+            if start < s0 - tol {
+                return Err(refuse(format!(
+                    "phone {phoneme} starts at {start} s, before the stream's start {s0} s"
+                )));
+            }
+            if start > s0 + tol {
+                self.add(PhoneSegment { phoneme: Phoneme::SIL, start: s0, end: start })?;
+            } else {
+                start = s0;
+            }
+        }
         if let Some(prev) = self.held.back().map(|h| h.seg) {
             let delta = start - prev.end;
             if delta < -tol {
@@ -321,6 +392,11 @@ impl<'s> Stream<'s> {
     }
 
     fn emit(&mut self) -> Result<Vec<StreamFrame>, Error> {
+        if let (Some(_), None, Some(clock), Some(d), true) =
+            (self.start, self.horizon(), self.clock, self.deadline, self.lookahead.is_some())
+        {
+            return self.emit_before_phones(clock - d);
+        }
         let (Some(start), Some(h)) = (self.start, self.horizon()) else { return Ok(Vec::new()) };
         let fps = self.options.fps;
         let p = Timeline::covering(start, h, fps)?.frames();
@@ -334,6 +410,12 @@ impl<'s> Stream<'s> {
             while e < p && self.timeline_time(e) <= limit {
                 e += 1;
             }
+            // The deadline: frames the clock has passed by `deadline`, known phones or not.
+            if let (Some(clock), Some(d)) = (self.clock, self.deadline) {
+                while e < MAX_FRAMES_AHEAD + p && self.timeline_time(e) <= clock - d {
+                    e += 1;
+                }
+            }
             e
         };
         if e1 <= e0 {
@@ -341,15 +423,17 @@ impl<'s> Stream<'s> {
         }
         let bounded = self.lookahead.is_some();
         // The frames computed: the emitted ones and, with a bounded look-ahead, what the
-        // short-lag filter and the detail read after them.
-        let xe = if bounded { p.min(e1 + 2 + MAX_FILTER_LAG) } else { p };
+        // short-lag filter and the detail read after them (frames past the newest phone, forced
+        // by the deadline, hold its end).
+        let xe = if bounded { p.min(e1 + 2 + MAX_FILTER_LAG).max(e1) } else { p };
         let pre = self.pre_filter(e0, xe, h)?;
         let out = if bounded { self.post_bounded(&pre.x, e0, e1, xe)? } else { self.post_offline(pre.x)? };
-        // Freeze the units of the emitted frames' phones and of their successors.
-        let last_phone = self.total_phones() - 1;
+        // Freeze the units of the emitted frames' phones and of their successors, once their
+        // slots are complete (a provisional slot's units were ranked for a guessed context).
+        let complete = self.lag.len();
         for &i in &pre.phone_of[..e1 - e0] {
             for j in [i, i + 1] {
-                if j <= last_phone && self.phone(j).ranked.is_none() {
+                if j < complete && self.phone(j).ranked.is_none() {
                     self.held[j - self.first].ranked = Some(pre.ranked[j - pre.first].clone());
                 }
             }
@@ -358,7 +442,11 @@ impl<'s> Stream<'s> {
         let frames = out
             .into_iter()
             .enumerate()
-            .map(|(o, coefficients)| StreamFrame { index: e0 + o, time: self.timeline_time(e0 + o), coefficients })
+            .map(|(o, coefficients)| StreamFrame {
+                index: e0 + o,
+                time: self.timeline_time(e0 + o),
+                coefficients,
+            })
             .collect();
         if bounded {
             self.forget()?;
@@ -366,11 +454,36 @@ impl<'s> Stream<'s> {
         Ok(frames)
     }
 
+    /// Frames up to `limit` before any phone is known: the mean face (zero coefficients).
+    fn emit_before_phones(&mut self, limit: f64) -> Result<Vec<StreamFrame>, Error> {
+        let e0 = self.next_frame;
+        let mut e1 = e0;
+        while e1 < e0 + MAX_FRAMES_AHEAD && self.timeline_time(e1) <= limit {
+            e1 += 1;
+        }
+        if e1 == e0 {
+            return Ok(Vec::new());
+        }
+        let x = Matrix::zeros(e1 - e0, self.model.db.dim());
+        let out = self.post_bounded(&x, e0, e1, e1)?;
+        self.next_frame = e1;
+        Ok(out
+            .into_iter()
+            .enumerate()
+            .map(|(o, coefficients)| StreamFrame {
+                index: e0 + o,
+                time: self.timeline_time(e0 + o),
+                coefficients,
+            })
+            .collect())
+    }
+
     /// Drops phones and lattice state no later frame needs.
     fn forget(&mut self) -> Result<(), Error> {
         let t = self.timeline_time(self.next_frame);
         let keep_phone = self.phone_at(self.first, t).saturating_sub(2);
-        let margin = self.window.map_or(0, |w| w.spec().input_frames / 2 + crate::window::OUTPUT_FRAMES / 2) + 2;
+        let margin =
+            self.window.map_or(0, |w| w.spec().input_frames / 2 + crate::window::OUTPUT_FRAMES / 2) + 2;
         let label_time = t - (margin as f64) / self.model_fps() - 1.0 / self.options.fps;
         let mut keep = keep_phone;
         while keep > self.first && self.phone(keep - 1).seg.end > label_time {
@@ -509,7 +622,8 @@ impl<'s> Stream<'s> {
                 while i < last && spans[i].1 <= t {
                     i += 1;
                 }
-                let value = composition.eval_phone(i, triseme_animation::normalise(t, spans[i].0, spans[i].1));
+                let value =
+                    composition.eval_phone(i, triseme_animation::normalise(t, spans[i].0, spans[i].1));
                 if let Some((column, v)) = value.iter().enumerate().find(|(_, v)| !v.is_finite()) {
                     return Err(triseme_animation::AnimationError::NonFiniteComposed {
                         frame: e0 + f,
@@ -713,7 +827,11 @@ pub fn landmarks(model: &Model, coefficients: &Matrix) -> Result<LandmarkSeq, Er
 /// channel count, resampled and mixed down by the aligner's reader).
 pub fn read_wav_pcm16(path: &std::path::Path) -> Result<Vec<i16>, Error> {
     let clip = triseme_align::read_wav(path)?;
-    Ok(clip.samples.iter().map(|&s| (f64::from(s) * 32767.0).round().clamp(-32768.0, 32767.0) as i16).collect())
+    Ok(clip
+        .samples
+        .iter()
+        .map(|&s| (f64::from(s) * 32767.0).round().clamp(-32768.0, 32767.0) as i16)
+        .collect())
 }
 
 /// Pronunciations from the bundled CMU dictionary, every variant (the recogniser picks one).

@@ -444,7 +444,8 @@ impl<'m> Synthesizer<'m> {
     /// the streaming synthesis ([`crate::stream`]) shares with this synthesizer.
     pub(crate) fn stream_parts(
         &self,
-    ) -> Result<(&'m Model, Selector<'_>, Option<&triseme_window::WindowModel>, &[(Phoneme, Vec<f64>)]), Error> {
+    ) -> Result<(&'m Model, Selector<'_>, Option<&triseme_window::WindowModel>, &[(Phoneme, Vec<f64>)]), Error>
+    {
         let selector = Selector::with_table(&self.model.db, &self.rule, &self.table)?;
         Ok((self.model, selector, self.window.as_deref(), &self.closed))
     }

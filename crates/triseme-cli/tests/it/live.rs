@@ -109,7 +109,7 @@ fn live_arkit_and_npy_output() {
 }
 
 #[test]
-fn live_refuses_a_wav_on_stdin_and_half_a_sample() {
+fn live_refuses_a_wav_on_stdin_and_half_a_sample_and_synthesises_phones_past_the_audio() {
     let model = crate::end_to_end::model();
     let run = |stdin: Vec<u8>| {
         let mut child = Command::new(env!("CARGO_BIN_EXE_triseme"))
@@ -132,9 +132,10 @@ fn live_refuses_a_wav_on_stdin_and_half_a_sample() {
     let o = run(vec![0u8; 321]);
     assert!(!o.status.success());
     assert!(stderr(&o).contains("odd number of bytes"), "{}", stderr(&o));
+    // No audio at all: the timing's phones are still synthesised (with a note), none skipped.
     let o = run(Vec::new());
-    assert!(!o.status.success());
-    assert!(stderr(&o).contains("no phones came out"), "{}", stderr(&o));
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(String::from_utf8_lossy(&o.stdout).lines().count(), 75);
 }
 
 #[cfg(not(feature = "pocketsphinx"))]
@@ -152,11 +153,8 @@ fn live_recognises_piped_pcm_with_a_transcript_before_the_input_ends() {
     let model = crate::end_to_end::model();
     let pcm = pcm();
     let (first, rest) = pcm.split_at(2 * 24_000);
-    let (lines, err) = live_with_open_stdin(
-        &["-q", "live", model, "--transcript", "bin blue at l seven soon"],
-        first,
-        rest,
-    );
+    let (lines, err) =
+        live_with_open_stdin(&["-q", "live", model, "--transcript", "bin blue at l seven soon"], first, rest);
     assert!(lines.len() >= 70, "{} frames", lines.len());
     assert!(err.contains("latency p50 "), "{err}");
 }

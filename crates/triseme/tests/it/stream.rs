@@ -7,9 +7,12 @@ use triseme::{RuleKind, SynthMode};
 use triseme_core::{Alignment, Phoneme};
 
 fn utterance(name: &str) -> Alignment {
-    triseme::corpus::read_alignment(&crate::fixture_corpus().join(format!("utterances/{name}.TextGrid")), "phones")
-        .unwrap()
-        .0
+    triseme::corpus::read_alignment(
+        &crate::fixture_corpus().join(format!("utterances/{name}.TextGrid")),
+        "phones",
+    )
+    .unwrap()
+    .0
 }
 
 /// Streams `alignment` phone by phone; returns the frames and, per frame, the horizon (end of
@@ -69,7 +72,11 @@ fn a_bounded_look_ahead_emits_each_frame_once_within_it_and_stays_close_to_offli
     for ((f, frame), w) in frames.iter().enumerate().zip(&when) {
         assert_eq!(frame.index, f, "in order, each once");
         if let Some(h) = w {
-            assert!(frame.time <= h - DEFAULT_LOOKAHEAD + 1e-9, "frame {f} at {} before its look-ahead", frame.time);
+            assert!(
+                frame.time <= h - DEFAULT_LOOKAHEAD + 1e-9,
+                "frame {f} at {} before its look-ahead",
+                frame.time
+            );
         }
     }
     // Every frame within the look-ahead of a horizon came out by then: the latency is bounded.
