@@ -229,7 +229,7 @@ impl<'s> Stream<'s> {
     /// starts later gets a `SIL` phone before it; with a deadline, frames the clock passes before
     /// any phone is known are the mean face.
     pub fn with_start(mut self, start: f64) -> Result<Stream<'s>, Error> {
-        if !(start.is_finite() && start >= 0.0) || !self.held.is_empty() {
+        if !(start.is_finite() && start >= 0.0 && self.held.is_empty()) {
             return Err(refuse(format!(
                 "start {start} s must be finite, >= 0 and set before the first phone"
             )));
@@ -617,7 +617,7 @@ impl<'s> Stream<'s> {
             let composition = Composition::new(&sub, choices, dim)?;
             let last = spans.len() - 1;
             let mut i = 0;
-            for f in 0..rows {
+            for (f, phone) in phone_of.iter_mut().enumerate() {
                 let t = self.timeline_time(e0 + f);
                 while i < last && spans[i].1 <= t {
                     i += 1;
@@ -634,7 +634,7 @@ impl<'s> Stream<'s> {
                     }
                     .into());
                 }
-                phone_of[f] = pa + i;
+                *phone = pa + i;
                 let row = x.row_mut(f);
                 if rank == 0 {
                     row.copy_from_slice(&value);

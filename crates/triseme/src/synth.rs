@@ -442,6 +442,7 @@ impl<'m> Synthesizer<'m> {
 
     /// The model, a selector over its table, the target predictor and the closed shapes: what
     /// the streaming synthesis ([`crate::stream`]) shares with this synthesizer.
+    #[allow(clippy::type_complexity)]
     pub(crate) fn stream_parts(
         &self,
     ) -> Result<(&'m Model, Selector<'_>, Option<&triseme_window::WindowModel>, &[(Phoneme, Vec<f64>)]), Error>
