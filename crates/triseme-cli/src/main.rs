@@ -5,6 +5,7 @@ mod alignment_args;
 mod batch;
 mod commands;
 mod guard;
+mod live;
 mod progress;
 mod rig;
 mod values;
@@ -157,6 +158,8 @@ enum Command {
     Embed(EmbedCommand),
     /// Animate a glTF rig (.glb) whose morph targets have ARKit names with synthesised lip sync.
     Retarget(rig::RetargetArgs),
+    /// Stream lip sync from live audio (stdin PCM or --input WAV): frames as JSON lines as soon as they are final.
+    Live(live::LiveArgs),
 }
 
 #[derive(Subcommand)]
@@ -449,6 +452,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Eval(args) => commands::eval(args, &bars)?,
         Command::Embed(cmd) => commands::embed(cmd, &bars)?,
         Command::Retarget(args) => rig::retarget(args, &bars)?,
+        Command::Live(args) => live::run(args, &bars)?,
         Command::View { animation, audio, cues, output, title } => {
             let info = triseme_view::write_page_from_files_with(
                 &output,

@@ -25,6 +25,7 @@ pub mod progress;
 pub mod rig;
 pub mod stability;
 pub mod stages;
+pub mod stream;
 pub mod synth;
 pub mod text;
 pub mod tuning;
