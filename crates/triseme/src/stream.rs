@@ -51,10 +51,7 @@
 
 use std::collections::VecDeque;
 
-use triseme_animation::{
-    CascadeState, Composition, FaceLayout, LowPass, PhoneChoice, ShortLagLowPass, Timeline, Track,
-    TriphoneSource,
-};
+use triseme_animation::{CascadeState, FaceLayout, LowPass, ShortLagLowPass, Timeline};
 use triseme_core::{Alignment, LandmarkSeq, Matrix, PhoneSegment, Phoneme, Triphone};
 use triseme_selection::{Candidate, FixedLag, Selector, Unit};
 
@@ -588,60 +585,36 @@ impl<'s> Stream<'s> {
         let mut phone_of = vec![0usize; rows];
         for rank in 0..ranks {
             let units: Vec<Unit> = ranked.iter().map(|r| r[rank % r.len()]).collect();
-            let cuts: Vec<Option<(Matrix, f64, f64)>> = units
-                .iter()
-                .map(|u| match *u {
-                    Unit::Entry(id) => Some(db.entry_frames(id)),
-                    Unit::Neutral => None,
-                })
-                .collect();
-            let mut choices = Vec::with_capacity(cuts.len());
-            for (unit, cut) in units.iter().zip(&cuts) {
-                let choice = match (unit, cut) {
-                    (Unit::Entry(id), Some((frames, origin, fps))) => {
-                        let entry = db.entry(*id).expect("selected entries exist");
-                        let track = Track { frames, fps: *fps, origin: *origin };
-                        // As offline: keep the source span inside the track.
-                        let clamp = |t: f64| t.clamp(track.start(), track.end());
-                        PhoneChoice::Recorded(TriphoneSource {
-                            track,
-                            prev_start: clamp(entry.spans.prev_start),
-                            centre_start: clamp(entry.spans.centre_start),
-                            centre_end: clamp(entry.spans.centre_end),
-                        })
+            crate::synth::with_composition(db, &sub, &units, |composition| {
+                let last = spans.len() - 1;
+                let mut i = 0;
+                for (f, phone) in phone_of.iter_mut().enumerate() {
+                    let t = self.timeline_time(e0 + f);
+                    while i < last && spans[i].1 <= t {
+                        i += 1;
                     }
-                    _ => PhoneChoice::Neutral,
-                };
-                choices.push(choice);
-            }
-            let composition = Composition::new(&sub, choices, dim)?;
-            let last = spans.len() - 1;
-            let mut i = 0;
-            for (f, phone) in phone_of.iter_mut().enumerate() {
-                let t = self.timeline_time(e0 + f);
-                while i < last && spans[i].1 <= t {
-                    i += 1;
-                }
-                let value =
-                    composition.eval_phone(i, triseme_animation::normalise(t, spans[i].0, spans[i].1));
-                if let Some((column, v)) = value.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-                    return Err(triseme_animation::AnimationError::NonFiniteComposed {
-                        frame: e0 + f,
-                        phone: pa + i,
-                        next: pa + (i + 1).min(last),
-                        column,
-                        value: *v,
+                    let value =
+                        composition.eval_phone(i, triseme_animation::normalise(t, spans[i].0, spans[i].1));
+                    if let Some((column, v)) = value.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                        return Err(triseme_animation::AnimationError::NonFiniteComposed {
+                            frame: e0 + f,
+                            phone: pa + i,
+                            next: pa + (i + 1).min(last),
+                            column,
+                            value: *v,
+                        }
+                        .into());
                     }
-                    .into());
+                    *phone = pa + i;
+                    let row = x.row_mut(f);
+                    if rank == 0 {
+                        row.copy_from_slice(&value);
+                    } else {
+                        row.iter_mut().zip(&value).for_each(|(a, b)| *a += b);
+                    }
                 }
-                *phone = pa + i;
-                let row = x.row_mut(f);
-                if rank == 0 {
-                    row.copy_from_slice(&value);
-                } else {
-                    row.iter_mut().zip(&value).for_each(|(a, b)| *a += b);
-                }
-            }
+                Ok(())
+            })?;
         }
         x.as_mut_slice().iter_mut().for_each(|v| *v /= ranks as f64);
         if let (Some(guide), Some(window)) = (&self.guide, self.window) {

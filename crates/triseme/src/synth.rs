@@ -461,36 +461,7 @@ impl<'m> Synthesizer<'m> {
         let mut sum: Option<Matrix> = None;
         for rank in 0..ranks {
             let units: Vec<Unit> = ranked.iter().map(|r| r[rank % r.len()]).collect();
-            // The chosen entries' frames, cut out of their recordings (kept alive for the tracks).
-            let cuts: Vec<Option<(Matrix, f64, f64)>> = units
-                .iter()
-                .map(|u| match *u {
-                    Unit::Entry(id) => Some(db.entry_frames(id)),
-                    Unit::Neutral => None,
-                })
-                .collect();
-            let mut choices = Vec::with_capacity(cuts.len());
-            for (unit, cut) in units.iter().zip(&cuts) {
-                let choice = match (unit, cut) {
-                    (Unit::Entry(id), Some((frames, origin, fps))) => {
-                        let entry = db.entry(*id).expect("selected entries exist");
-                        let track = Track { frames, fps: *fps, origin: *origin };
-                        // An alignment may end up to a frame after its recording (GRID's
-                        // 74-frame utterances): keep the source span inside the track.
-                        let clamp = |t: f64| t.clamp(track.start(), track.end());
-                        PhoneChoice::Recorded(TriphoneSource {
-                            track,
-                            prev_start: clamp(entry.spans.prev_start),
-                            centre_start: clamp(entry.spans.centre_start),
-                            centre_end: clamp(entry.spans.centre_end),
-                        })
-                    }
-                    _ => PhoneChoice::Neutral,
-                };
-                choices.push(choice);
-            }
-            let composition = Composition::new(alignment, choices, db.dim())?;
-            let rendered = composition.render(timeline)?;
+            let rendered = with_composition(db, alignment, &units, |c| Ok(c.render(timeline)?))?;
             match &mut sum {
                 None => sum = Some(rendered),
                 Some(s) => s.as_mut_slice().iter_mut().zip(rendered.as_slice()).for_each(|(a, b)| *a += b),
@@ -580,6 +551,47 @@ impl<'m> Synthesizer<'m> {
         units.extend(scored.into_iter().take(k - 1).map(|(_, _, u)| u));
         Ok(units)
     }
+}
+
+/// Calls `f` with the [`Composition`] of `units` (one per phone of `alignment`) over `db`'s
+/// recordings: each entry's frames are cut out of its recording and kept alive for the call.
+/// Offline synthesis and the stream compose the same way through this.
+pub(crate) fn with_composition<T>(
+    db: &triseme_selection::TriphoneDb,
+    alignment: &Alignment,
+    units: &[Unit],
+    f: impl FnOnce(&Composition<'_>) -> Result<T, Error>,
+) -> Result<T, Error> {
+    let cuts: Vec<Option<(Matrix, f64, f64)>> = units
+        .iter()
+        .map(|u| match *u {
+            Unit::Entry(id) => Some(db.entry_frames(id)),
+            Unit::Neutral => None,
+        })
+        .collect();
+    let mut choices = Vec::with_capacity(cuts.len());
+    for (unit, cut) in units.iter().zip(&cuts) {
+        let choice = match (unit, cut) {
+            (Unit::Entry(id), Some((frames, origin, fps))) => {
+                let entry = db.entry(*id).ok_or_else(|| {
+                    Error::Insufficient(format!("triphone entry {id:?} is not in the model's database"))
+                })?;
+                let track = Track { frames, fps: *fps, origin: *origin };
+                // An alignment may end up to a frame after its recording (GRID's 74-frame
+                // utterances): keep the source span inside the track.
+                let clamp = |t: f64| t.clamp(track.start(), track.end());
+                PhoneChoice::Recorded(TriphoneSource {
+                    track,
+                    prev_start: clamp(entry.spans.prev_start),
+                    centre_start: clamp(entry.spans.centre_start),
+                    centre_end: clamp(entry.spans.centre_end),
+                })
+            }
+            _ => PhoneChoice::Neutral,
+        };
+        choices.push(choice);
+    }
+    f(&Composition::new(alignment, choices, db.dim())?)
 }
 
 /// Cost of showing another phoneme with the same quartet. The paper's cost is 0, and the
