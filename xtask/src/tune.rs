@@ -130,7 +130,7 @@ pub fn shortfall(s: &Scores, baseline_r: f64) -> f64 {
     let mut total = 0.0;
     for (key, bar) in BARS.iter().copied().chain([(Key::R, baseline_r)]) {
         let v = s.get(key);
-        if !(v >= bar) {
+        if v.is_nan() || v < bar {
             total += if v.is_finite() { (bar - v) / bar } else { 1.0 };
         }
     }
@@ -139,10 +139,7 @@ pub fn shortfall(s: &Scores, baseline_r: f64) -> f64 {
 
 /// The chosen method among `candidates`: the lowest LVE with no shortfall, else the smallest
 /// shortfall (ties by LVE, then name).
-pub fn choose<'a>(
-    candidates: &'a BTreeMap<String, Scores>,
-    baseline_r: f64,
-) -> Option<(&'a String, &'a Scores)> {
+pub fn choose(candidates: &BTreeMap<String, Scores>, baseline_r: f64) -> Option<(&String, &Scores)> {
     candidates.iter().min_by(|a, b| {
         let (sa, sb) = (shortfall(a.1, baseline_r), shortfall(b.1, baseline_r));
         sa.total_cmp(&sb).then(a.1.get(Key::Lve).total_cmp(&b.1.get(Key::Lve))).then(a.0.cmp(b.0))
@@ -424,14 +421,14 @@ pub fn run(args: Args) -> Result<ExitCode> {
         cell(scores.get(Key::Lve) / pooled1["window-mlp"].get(Key::Lve)),
         cell(shortfall(scores, baseline_r))
     );
-    if let Some(d) = pooled.get("quartet") {
-        if d.get(Key::Lve) != scores.get(Key::Lve) {
-            println!(
-                "the code's default scores differently (LVE {}): set DEFAULT_GUIDE / SAME_QUARTET_COST / \
-                 DEFAULT_AVERAGE / DEFAULT_CUTOFF_HZ in crates/triseme/src/synth.rs to the chosen settings",
-                cell(d.get(Key::Lve))
-            );
-        }
+    if let Some(d) = pooled.get("quartet")
+        && d.get(Key::Lve) != scores.get(Key::Lve)
+    {
+        println!(
+            "the code's default scores differently (LVE {}): set DEFAULT_GUIDE / SAME_QUARTET_COST / \
+             DEFAULT_AVERAGE / DEFAULT_CUTOFF_HZ in crates/triseme/src/synth.rs to the chosen settings",
+            cell(d.get(Key::Lve))
+        );
     }
     if opts.quick {
         eprintln!("tune: --quick does not write {}", opts.out.display());

@@ -610,7 +610,7 @@ pub(crate) fn table1(path: &Path, tsv: bool, learned: bool, stability: bool, res
         String::new()
     };
     let out = if stability {
-        let mut out = format!("phoneme  quartet  samples  same    within 1  95 % interval per digit\n");
+        let mut out = String::from("phoneme  quartet  samples  same    within 1  95 % interval per digit\n");
         for s in &boot {
             let iv: Vec<String> = s
                 .digit_interval

@@ -141,7 +141,7 @@ enum Phones {
     Timed(VecDeque<PhoneSegment>),
     /// From the streaming recogniser.
     #[cfg(feature = "pocketsphinx")]
-    Recognised(triseme::stream::Recognizer),
+    Recognised(Box<triseme::stream::Recognizer>),
 }
 
 /// The audio: chunks of 16-bit samples.
@@ -460,7 +460,7 @@ pub(crate) fn run(args: LiveArgs, bars: &Bars) -> Result<()> {
 
 #[cfg(feature = "pocketsphinx")]
 fn recogniser(transcript: Option<&str>, lag: u32) -> Result<Phones> {
-    Ok(Phones::Recognised(triseme::stream::Recognizer::new(transcript, lag)?))
+    Ok(Phones::Recognised(Box::new(triseme::stream::Recognizer::new(transcript, lag)?)))
 }
 
 #[cfg(not(feature = "pocketsphinx"))]

@@ -31,6 +31,8 @@ struct Cli {
     command: Command,
 }
 
+// Parsed once per process; boxing the larger argument structs would only add indirection.
+#[allow(clippy::large_enum_variant)]
 #[derive(Subcommand)]
 enum Command {
     /// Build a model from a corpus directory (NPY landmarks + TextGrid/HTK/JSON alignments).

@@ -48,7 +48,7 @@ pub fn align_clip(clip: &triseme_core::AudioClip, transcript: &str) -> Result<Al
 }
 
 /// The pronunciations the aligners use: the bundled CMU dictionary, every variant (for
-/// [`triseme_align::RecognizerStream::with_transcript`] and other direct uses of the aligners).
+/// `triseme_align::RecognizerStream::with_transcript` (feature `pocketsphinx`) and other direct uses of the aligners).
 pub fn pronouncer() -> impl Pronouncer + 'static {
     Cmudict
 }
