@@ -180,6 +180,11 @@ pub fn sweep(base: &str, quick: bool) -> Vec<String> {
     sets.iter().flat_map(|(key, values)| values.iter().map(move |v| format!("{base},{key}={v}"))).collect()
 }
 
+/// Only the `hybrid[SETTINGS]` methods of `pooled`.
+fn variants(pooled: &BTreeMap<String, Scores>) -> BTreeMap<String, Scores> {
+    pooled.iter().filter(|(n, _)| settings_of(n).is_some()).map(|(n, s)| (n.clone(), *s)).collect()
+}
+
 /// The settings inside a method name `hybrid[SETTINGS]`.
 pub fn settings_of(name: &str) -> Option<&str> {
     name.strip_prefix("hybrid[")?.strip_suffix(']')
@@ -392,8 +397,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let pooled1 = pool(&first);
     let baseline_r =
         pooled1.get("window-mlp").map(|s| s.get(Key::R)).context("no window-mlp in the reports")?;
-    let grid_only: BTreeMap<String, Scores> =
-        pooled1.iter().filter(|(n, _)| settings_of(n).is_some()).map(|(n, s)| (n.clone(), *s)).collect();
+    let grid_only = variants(&pooled1);
     let (best1, _) = choose(&grid_only, baseline_r).context("no variant scored")?;
     let base = settings_of(best1).unwrap_or_default().to_owned();
     eprintln!("tune: stage 1 chose {base}");
@@ -404,8 +408,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     }
     let mut pooled = pooled1.clone();
     pooled.extend(pool(&second).into_iter().filter(|(n, _)| settings_of(n).is_some()));
-    let candidates: BTreeMap<String, Scores> =
-        pooled.iter().filter(|(n, _)| settings_of(n).is_some()).map(|(n, s)| (n.clone(), *s)).collect();
+    let candidates = variants(&pooled);
     let (chosen, scores) = choose(&candidates, baseline_r).context("no variant scored")?;
     let invocation = format!(
         "cargo xtask experiment tune{}{}",

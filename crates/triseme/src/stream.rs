@@ -436,15 +436,7 @@ impl<'s> Stream<'s> {
             }
         }
         self.next_frame = e1;
-        let frames = out
-            .into_iter()
-            .enumerate()
-            .map(|(o, coefficients)| StreamFrame {
-                index: e0 + o,
-                time: self.timeline_time(e0 + o),
-                coefficients,
-            })
-            .collect();
+        let frames = self.numbered(e0, out);
         if bounded {
             self.forget()?;
         }
@@ -464,15 +456,19 @@ impl<'s> Stream<'s> {
         let x = Matrix::zeros(e1 - e0, self.model.db.dim());
         let out = self.post_bounded(&x, e0, e1, e1)?;
         self.next_frame = e1;
-        Ok(out
-            .into_iter()
+        Ok(self.numbered(e0, out))
+    }
+
+    /// `out`'s rows as the stream's frames `e0`, `e0 + 1`, … with their times.
+    fn numbered(&self, e0: usize, out: Vec<Vec<f64>>) -> Vec<StreamFrame> {
+        out.into_iter()
             .enumerate()
             .map(|(o, coefficients)| StreamFrame {
                 index: e0 + o,
                 time: self.timeline_time(e0 + o),
                 coefficients,
             })
-            .collect())
+            .collect()
     }
 
     /// Drops phones and lattice state no later frame needs.
