@@ -27,10 +27,12 @@ A recipe whose source is unavailable is skipped with a note.
 
   --check       write nothing; verify the manifest (every listed file has its hash, no file
                 is unlisted) and that each available recipe rebuilds identical bytes
+                (scikit-learn's embeddings: the same up to sign per column and 1e-4 of
+                the column's scale, as ARPACK's last bits depend on the machine)
   --only NAME   rebuild (or with --check, re-verify) only recipe NAME; the manifest still
                 covers every file
 
-Recipes: readme, paper, interop, golden, grid-s1, rig-notes, rig.
+Recipes: readme, paper, interop, golden, grid-s1, lle-input, lle-reference, rig-notes, rig.
 The GRID source is $TRISEME_GRID_DIR, else <workspace>/../shared/data/grid-s1.";
 
 /// Where the recipes run.
@@ -76,6 +78,12 @@ pub trait Recipe {
     /// Whether an owned file is written by hand (kept as is, never reported stale).
     fn is_hand_written(&self, _rel: &str) -> bool {
         false
+    }
+    /// Whether a rebuilt file stands for the committed one: byte equality, unless the recipe
+    /// runs a floating-point solver whose last bits depend on the machine (thread count, SIMD
+    /// path) and says how close is the same.
+    fn same(&self, _rel: &str, committed: &[u8], built: &[u8]) -> bool {
+        committed == built
     }
     /// Whether the source is available.
     fn source(&self, ctx: &Context) -> Source;
@@ -161,6 +169,14 @@ impl Recipe for LleReference {
     fn owns(&self, rel: &str) -> bool {
         rel.starts_with("reference/lle-") && rel.ends_with(".npy")
     }
+    /// ARPACK's eigenvectors come out with an arbitrary sign per column, and their last bits
+    /// depend on the BLAS thread count and SIMD path (on the same input, scikit-learn 1.9.1
+    /// differs by up to 2.6e-6 in a column of scale 0.05 between two machines). So a rebuilt
+    /// embedding is the same when it has the committed shape and every column matches the
+    /// committed one, up to sign, within 1e-4 of that column's largest magnitude.
+    fn same(&self, rel: &str, committed: &[u8], built: &[u8]) -> bool {
+        embeddings_agree(rel, committed, built, 1e-4)
+    }
     fn source(&self, ctx: &Context) -> Source {
         if !ctx.root.join("crates/triseme-lle/examples/make_lle_reference.rs").is_file() {
             return Source::Unavailable(format!("{} is not the triseme workspace", ctx.root.display()));
@@ -194,6 +210,28 @@ impl Recipe for LleReference {
         files.sort();
         Ok(files)
     }
+}
+
+/// Whether two NPY embeddings (rows = points) agree column by column up to sign, within
+/// `rel_tol` of each committed column's largest magnitude. Unreadable or differently shaped
+/// files do not agree.
+fn embeddings_agree(rel: &str, committed: &[u8], built: &[u8], rel_tol: f64) -> bool {
+    let parse = |bytes: &[u8]| triseme_formats::parse_npy(bytes, rel).and_then(|a| a.into_matrix()).ok();
+    let (Some(a), Some(b)) = (parse(committed), parse(built)) else { return false };
+    if (a.rows(), a.cols()) != (b.rows(), b.cols()) || a.rows() == 0 {
+        return false;
+    }
+    (0..a.cols()).all(|j| {
+        let col = |m: &triseme_core::Matrix| -> Vec<f64> { (0..m.rows()).map(|i| m.get(i, j)).collect() };
+        let (x, y) = (col(&a), col(&b));
+        if x.iter().chain(&y).any(|v| !v.is_finite()) {
+            return false;
+        }
+        let sign = if x.iter().zip(&y).map(|(p, q)| p * q).sum::<f64>() < 0.0 { -1.0 } else { 1.0 };
+        let scale = x.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let worst = x.iter().zip(&y).fold(0.0_f64, |m, (p, q)| m.max((p - sign * q).abs()));
+        worst <= rel_tol * scale
+    })
 }
 
 /// Files written by hand: owned (so not "unowned"), never rebuilt.
@@ -495,7 +533,7 @@ pub fn check(ctx: &Context, recipes: &[Box<dyn Recipe>], only: Option<&str>) -> 
             let bytes =
                 fs::read(staging.path().join(rel)).with_context(|| format!("cannot read staged {rel}"))?;
             match fs::read(ctx.fixtures.join(rel)) {
-                Ok(committed) if committed == bytes => {}
+                Ok(committed) if r.same(rel, &committed, &bytes) => {}
                 Ok(_) => report.problems.push(format!("{rel}: differs from what recipe {} builds", r.name())),
                 Err(_) => {
                     report.problems.push(format!("{rel}: recipe {} builds it but it is missing", r.name()))
@@ -557,5 +595,37 @@ pub fn run(mut args: Args) -> Result<ExitCode> {
             println!("{n}");
         }
         Ok(ExitCode::SUCCESS)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::embeddings_agree;
+
+    fn npy(rows: usize, cols: usize, data: &[f32]) -> Vec<u8> {
+        let mut out = Vec::new();
+        triseme_formats::write_npy_f32_to(&mut out, &[rows, cols], data).unwrap();
+        out
+    }
+
+    #[test]
+    fn embeddings_agree_up_to_sign_and_a_relative_tolerance_only() {
+        let a = [0.5, -0.1, 0.25, 0.05, -0.5, 0.2];
+        let committed = npy(3, 2, &a);
+        // Column 0 flipped, column 1 moved by 1e-6 (relative 5e-6): the same embedding.
+        let flipped = [-0.5, -0.1 + 1e-6, -0.25, 0.05, 0.5, 0.2];
+        assert!(embeddings_agree("x.npy", &committed, &npy(3, 2, &flipped), 1e-4));
+        // One entry off by 1e-3 of the column's scale: different.
+        let moved = [0.5, -0.1, 0.25 + 5e-4, 0.05, -0.5, 0.2];
+        assert!(!embeddings_agree("x.npy", &committed, &npy(3, 2, &moved), 1e-4));
+        // A sign flip of only some rows of a column is not a sign flip.
+        let half = [-0.5, -0.1, 0.25, 0.05, -0.5, 0.2];
+        assert!(!embeddings_agree("x.npy", &committed, &npy(3, 2, &half), 1e-4));
+        // Other shape, non-finite values, not an NPY: different.
+        assert!(!embeddings_agree("x.npy", &committed, &npy(2, 3, &a), 1e-4));
+        let nan = [f32::NAN, -0.1, 0.25, 0.05, -0.5, 0.2];
+        assert!(!embeddings_agree("x.npy", &committed, &npy(3, 2, &nan), 1e-4));
+        assert!(!embeddings_agree("x.npy", &committed, b"not an npy", 1e-4));
+        assert!(embeddings_agree("x.npy", &committed, &committed, 0.0));
     }
 }
