@@ -3,7 +3,9 @@
 //! tuning table in `docs/synthesis.md`.
 //!
 //! Fold `f` (of `--folds`, default 2) validates on the `--fold-size` (default 50) dev rows that end
-//! `f · fold-size` rows before the test split and builds its model on the other dev rows. Stage 1
+//! `f · fold-size` rows before the test split and builds its models on the other dev rows. Stage 0
+//! builds one model per fold for each of a few target predictors (`[target]` input window and
+//! L2 α) and keeps the one whose target trajectory alone has the lowest LVE. Stage 1
 //! scores a grid of blend × gain × detail × closure with `triseme eval --variant`; stage 2 varies
 //! the same-quartet cost, the units averaged and the cut-off one at a time around stage 1's
 //! choice. Metrics are pooled over folds weighted by frames. The choice: among the settings that
@@ -146,12 +148,73 @@ pub fn choose(candidates: &BTreeMap<String, Scores>, baseline_r: f64) -> Option<
     })
 }
 
+/// The variant that outputs the target trajectory alone (no units, gain, detail or closure).
+pub const TARGET_ONLY: &str = "blend=0,gain=1,detail=0,closure=0";
+
+/// Stage 0's target predictors, as `[target]` build settings: (input window in frames, L2 α)
+/// of the ensemble of MLPs.
+pub fn targets(quick: bool) -> Vec<(usize, f64)> {
+    if quick {
+        vec![(15, 0.01), (21, 0.03)]
+    } else {
+        vec![(15, 0.01), (21, 0.01), (21, 0.03), (21, 0.1), (25, 0.03), (31, 0.03)]
+    }
+}
+
+/// A build configuration that sets only the target predictor's window and α.
+pub fn target_toml((frames, alpha): (usize, f64)) -> String {
+    format!("[target]\ninput_frames = {frames}\nalpha = {alpha}\n")
+}
+
+/// A target predictor's `[target]` settings: (input window in frames, L2 α).
+pub type Target = (usize, f64);
+
+/// A method's pooled scores by name.
+pub type Pooled = BTreeMap<String, Scores>;
+
+/// A target predictor's name in tables.
+pub fn target_tag((frames, alpha): (usize, f64)) -> String {
+    format!("input_frames = {frames}, alpha = {alpha}")
+}
+
+/// A target predictor's name in file names.
+fn target_file((frames, alpha): (usize, f64)) -> String {
+    format!("w{frames}-a{alpha}")
+}
+
+/// The markdown of stage 0: each target predictor's own LVE and the default synthesis's with it.
+pub fn render_targets(targets: &[(Target, Pooled)], chosen: usize) -> String {
+    let mut out = String::from(
+        "Stage 0, the target predictor (`[target]` of the build: three 256-unit MLPs, each setting \
+         a model of its own per fold; chosen by the LVE of the target trajectory alone):\n\n\
+         | `[target]` | target alone: LVE | r | default synthesis with it: LVE | r |\n|---|---|---|---|---|\n",
+    );
+    for (i, (t, p)) in targets.iter().enumerate() {
+        let get = |name: &str, key: Key| p.get(name).map_or(f64::NAN, |s| s.get(key));
+        let own = format!("hybrid[{TARGET_ONLY}]");
+        let label = if i == chosen {
+            format!("**chosen: `{}`**", target_tag(*t))
+        } else {
+            format!("`{}`", target_tag(*t))
+        };
+        out.push_str(&format!(
+            "| {label} | {} | {} | {} | {} |\n",
+            cell(get(&own, Key::Lve)),
+            cell(get(&own, Key::R)),
+            cell(get("quartet", Key::Lve)),
+            cell(get("quartet", Key::R)),
+        ));
+    }
+    out.push_str("\nStages 1 and 2 use the chosen target's models:\n\n");
+    out
+}
+
 /// Stage 1's grid, as `--variant` settings.
 pub fn grid(quick: bool) -> Vec<String> {
     let (blends, gains, details, closures): (&[f64], &[f64], &[f64], &[f64]) = if quick {
         (&[0.35], &[1.06, 1.12], &[0.25], &[0.7])
     } else {
-        (&[0.25, 0.35, 0.45], &[1.0, 1.06, 1.12, 1.18], &[0.15, 0.25, 0.4], &[0.7, 1.0])
+        (&[0.2, 0.3, 0.4, 0.5], &[1.06, 1.12, 1.18, 1.24], &[0.15, 0.25, 0.4], &[0.7, 1.0])
     };
     let mut out = Vec::new();
     for b in blends {
@@ -363,9 +426,10 @@ pub fn run(args: Args) -> Result<ExitCode> {
     std::fs::create_dir_all(&opts.work).with_context(|| format!("cannot create {}", opts.work.display()))?;
     eprintln!("tune: building the release triseme binary");
     let triseme = bench::build_cli(&root)?;
+    let stage0 = targets(opts.quick);
     let stage1 = grid(opts.quick);
-    let mut first = Vec::new();
-    let mut models = Vec::new();
+    let mut zero: Vec<Vec<(Target, PathBuf, Pooled)>> = Vec::new();
+    let mut lists = Vec::new();
     for f in 0..opts.folds {
         let end = dev.len() - f * opts.fold_size;
         let val = &dev[end - opts.fold_size..end];
@@ -375,24 +439,58 @@ pub fn run(args: Args) -> Result<ExitCode> {
             (opts.work.join(format!("val-{f}.txt")), opts.work.join(format!("exclude-{f}.txt")));
         write_list(&val_list, val)?;
         write_list(&exclude_list, &exclude)?;
-        let model = opts.work.join(format!("model-{f}.tsm"));
-        if !(opts.reuse && model.is_file()) {
-            eprintln!("tune: fold {f}: building on {} dev utterances", dev.len() - val.len());
-            run_tool(
-                Command::new(&triseme)
-                    .arg("-q")
-                    .arg("build")
-                    .arg(&opts.grid)
-                    .arg("-o")
-                    .arg(&model)
-                    .arg("--exclude")
-                    .arg(&exclude_list),
-                &format!("triseme build (fold {f})"),
-                &opts.work.join(format!("build-{f}.log")),
-            )?;
+        let mut per_target = Vec::new();
+        for &t in &stage0 {
+            let model = opts.work.join(format!("model-{f}-{}.tsm", target_file(t)));
+            if !(opts.reuse && model.is_file()) {
+                let config = opts.work.join(format!("target-{}.toml", target_file(t)));
+                write_output(&config, target_toml(t).as_bytes())?;
+                eprintln!(
+                    "tune: fold {f}: building on {} dev utterances, target {}",
+                    dev.len() - val.len(),
+                    target_tag(t)
+                );
+                run_tool(
+                    Command::new(&triseme)
+                        .arg("-q")
+                        .arg("build")
+                        .arg(&opts.grid)
+                        .arg("-o")
+                        .arg(&model)
+                        .arg("--config")
+                        .arg(&config)
+                        .arg("--exclude")
+                        .arg(&exclude_list),
+                    &format!("triseme build (fold {f}, target {})", target_tag(t)),
+                    &opts.work.join(format!("build-{f}-{}.log", target_file(t))),
+                )?;
+            }
+            let tag = format!("{f}-target-{}", target_file(t));
+            let report = eval(&triseme, &opts, &model, &val_list, &[TARGET_ONLY.to_owned()], false, &tag)?;
+            per_target.push((t, model, report));
         }
-        first.push(eval(&triseme, &opts, &model, &val_list, &stage1, true, &format!("{f}-grid"))?);
-        models.push((model, val_list));
+        zero.push(per_target);
+        lists.push(val_list);
+    }
+    // Stage 0: the target predictor with the lowest pooled LVE of its own.
+    let mut targets = Vec::new();
+    for (i, &t) in stage0.iter().enumerate() {
+        let reports: Vec<BTreeMap<String, Scores>> = zero.iter().map(|fold| fold[i].2.clone()).collect();
+        targets.push((t, pool(&reports)));
+    }
+    let own = |p: &BTreeMap<String, Scores>| {
+        p.get(&format!("hybrid[{TARGET_ONLY}]")).map_or(f64::NAN, |s| s.get(Key::Lve))
+    };
+    let best_target = (0..targets.len())
+        .min_by(|&a, &b| own(&targets[a].1).total_cmp(&own(&targets[b].1)).then(a.cmp(&b)))
+        .context("no target predictor scored")?;
+    eprintln!("tune: stage 0 chose target {}", target_tag(targets[best_target].0));
+    let mut first = Vec::new();
+    let mut models = Vec::new();
+    for (f, val_list) in lists.iter().enumerate() {
+        let model = zero[f][best_target].1.clone();
+        first.push(eval(&triseme, &opts, &model, val_list, &stage1, true, &format!("{f}-grid"))?);
+        models.push((model, val_list.clone()));
     }
     let pooled1 = pool(&first);
     let baseline_r =
@@ -415,8 +513,13 @@ pub fn run(args: Args) -> Result<ExitCode> {
         if opts.folds != 2 { format!(" --folds {}", opts.folds) } else { String::new() },
         if opts.fold_size != 50 { format!(" --fold-size {}", opts.fold_size) } else { String::new() },
     );
-    let section = render(&pooled, chosen, baseline_r, &invocation, opts.folds, opts.fold_size);
+    let section = render(&pooled, chosen, baseline_r, &invocation, opts.folds, opts.fold_size).replacen(
+        "| settings |",
+        &format!("{}| settings |", render_targets(&targets, best_target)),
+        1,
+    );
     println!("{section}");
+    println!("target: {}", target_tag(targets[best_target].0));
     println!(
         "chosen: {} (LVE {}, {} of the baseline's; shortfall {})",
         settings_of(chosen).unwrap_or(chosen),
@@ -428,7 +531,8 @@ pub fn run(args: Args) -> Result<ExitCode> {
         && d.get(Key::Lve) != scores.get(Key::Lve)
     {
         println!(
-            "the code's default scores differently (LVE {}): set DEFAULT_GUIDE / SAME_QUARTET_COST / \
+            "the code's default scores differently (LVE {}): set TargetConfig::default in \
+             crates/triseme/src/config.rs to the chosen target and DEFAULT_GUIDE / SAME_QUARTET_COST / \
              DEFAULT_AVERAGE / DEFAULT_CUTOFF_HZ in crates/triseme/src/synth.rs to the chosen settings",
             cell(d.get(Key::Lve))
         );
@@ -483,8 +587,19 @@ mod tests {
 
     #[test]
     fn grid_sweep_names_and_splice() {
-        assert_eq!(grid(false).len(), 72);
-        assert!(grid(false).contains(&"blend=0.35,gain=1.06,detail=0.25,closure=0.7".to_owned()));
+        assert_eq!(grid(false).len(), 96);
+        assert!(grid(false).contains(&"blend=0.3,gain=1.06,detail=0.25,closure=0.7".to_owned()));
+        assert_eq!(targets(false)[0], (15, 0.01));
+        assert_eq!(target_toml((21, 0.03)), "[target]\ninput_frames = 21\nalpha = 0.03\n");
+        let mut p = Pooled::new();
+        p.insert(format!("hybrid[{TARGET_ONLY}]"), Scores { frames: 1.0, values: [2.5, 0.8, 0.8, 0.7, 1.0] });
+        p.insert("quartet".to_owned(), Scores { frames: 1.0, values: [2.4, 0.9, 0.9, 0.9, 1.0] });
+        let md = render_targets(&[((15, 0.01), Pooled::new()), ((21, 0.03), p)], 1);
+        assert!(md.contains("| `input_frames = 15, alpha = 0.01` | n/a |"), "{md}");
+        assert!(
+            md.contains("| **chosen: `input_frames = 21, alpha = 0.03`** | 2.500 | 0.800 | 2.400 | 0.900 |"),
+            "{md}"
+        );
         assert_eq!(sweep("blend=0.3", false).len(), 11);
         assert_eq!(settings_of("hybrid[gain=1]"), Some("gain=1"));
         assert_eq!(settings_of("quartet"), None);
