@@ -289,13 +289,15 @@ pub enum TargetKind {
 impl Default for TargetConfig {
     fn default() -> Self {
         // Three 256-unit MLPs: on the GRID validation split as accurate as one 1,024-unit MLP
-        // (the baseline) and, averaged, better, at a tenth of the training time
+        // (the baseline) and, averaged, better, at a tenth of the training time. The input
+        // window (21 frames, 0.84 s) and L2 penalty (3·10⁻²) are stage 0 of
+        // `cargo xtask experiment tune`: the lowest validation LVE of the trajectory alone
         // (docs/synthesis.md).
         TargetConfig {
             kind: TargetKind::Mlp,
-            input_frames: 15,
+            input_frames: 21,
             hidden: 256,
-            alpha: 1e-2,
+            alpha: 3e-2,
             seeds: 3,
             max_epochs: 60,
         }

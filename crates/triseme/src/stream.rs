@@ -20,12 +20,13 @@
 //!   held, evaluated frame by frame with the offline arithmetic; the newest phone, whose
 //!   successor is not known yet, has only its own centre part (the offline rule for a last
 //!   phone).
-//! * **The target trajectory** (hybrid synthesis): the window predictor sees 15 frames of labels
-//!   around a frame (±7, and its 5-frame output windows reach ±2 more: ±360 ms at 25 fps),
+//! * **The target trajectory** (hybrid synthesis): the window predictor sees 21 frames of labels
+//!   around a frame by default (±10, and its 5-frame output windows reach ±2 more: ±480 ms at
+//!   25 fps),
 //!   more than the look-ahead. Labels beyond `H` are the predictor's own edge padding, i.e.
 //!   the newest phone continued (it is called on the labels up to `H`, as offline synthesis
-//!   calls it on a whole utterance); on the left it sees 9 frames of real labels, enough to be
-//!   exact there. `docs/live.md` measures what the missing right context costs.
+//!   calls it on a whole utterance); on the left it keeps that margin (±12 frames by default) of real labels,
+//!   enough to be exact there. `docs/live.md` measures what the missing right context costs.
 //! * **The low-pass**: with a bounded look-ahead, the short-lag filter
 //!   [`triseme_animation::ShortLagLowPass`] (the offline Butterworth sections forward,
 //!   causally, and backward over the frames computed so far, at most [`MAX_FILTER_LAG`]); then

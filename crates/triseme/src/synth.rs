@@ -183,7 +183,7 @@ impl SynthOptions {
 
 /// The hybrid synthesis's settings, chosen by `cargo xtask experiment tune` on two validation
 /// folds of the GRID dev data, never the test split (`docs/synthesis.md`): the paper's
-/// lattice's 16 best units per slot, 45 % units and 55 % the target trajectory, coefficients
+/// lattice's 16 best units per slot, 40 % units and 60 % the target trajectory, coefficients
 /// scaled by 1.12, 0.25 of the detail added back, bilabials pulled 70 % of the way to their
 /// closed shape (and [`SAME_QUARTET_COST`] 0.6).
 pub const DEFAULT_GUIDE: crate::guided::GuideOptions = crate::guided::GuideOptions {
@@ -192,7 +192,7 @@ pub const DEFAULT_GUIDE: crate::guided::GuideOptions = crate::guided::GuideOptio
     theta: 1.0,
     join: 0.2,
     average: DEFAULT_HYBRID_AVERAGE,
-    blend: 0.45,
+    blend: 0.4,
     gain: 1.12,
     guided: false,
     detail: 0.25,
