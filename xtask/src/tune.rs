@@ -5,8 +5,10 @@
 //! Fold `f` (of `--folds`, default 2) validates on the `--fold-size` (default 50) dev rows that end
 //! `f · fold-size` rows before the test split and builds its models on the other dev rows. Stage 0
 //! builds one model per fold for each of a few target predictors (`[target]` input window and
-//! L2 α) and keeps the one whose target trajectory alone has the lowest LVE. Stage 1
-//! scores a grid of blend × gain × detail × closure with `triseme eval --variant`; stage 2 varies
+//! L2 α); stage 1 scores a grid of blend × gain × detail × closure with `triseme eval --variant`
+//! on each one's models, and the target whose best grid setting wins is kept (the trajectory
+//! serves the hybrid, so the hybrid under the liveliness bars judges it; the trajectory's own LVE
+//! and the default settings' are reported beside it). Stage 2 varies
 //! the same-quartet cost, the units averaged and the cut-off one at a time around stage 1's
 //! choice. Metrics are pooled over folds weighted by frames. The choice: among the settings that
 //! meet the liveliness bars of the synthesis-quality issue (amplitude ≥ 0.92, speed ≥ 0.85,
@@ -157,7 +159,7 @@ pub fn targets(quick: bool) -> Vec<(usize, f64)> {
     if quick {
         vec![(15, 0.01), (21, 0.03)]
     } else {
-        vec![(15, 0.01), (21, 0.01), (21, 0.03), (21, 0.1), (25, 0.03), (31, 0.03)]
+        vec![(15, 0.01), (21, 0.01), (21, 0.03), (21, 0.1), (25, 0.03), (31, 0.03), (31, 0.1), (41, 0.03)]
     }
 }
 
@@ -182,12 +184,24 @@ fn target_file((frames, alpha): (usize, f64)) -> String {
     format!("w{frames}-a{alpha}")
 }
 
+/// Stage 0's choice among the target predictors, given each one's best stage-1 setting: the
+/// same rule as [`choose`] (no shortfall first, then the lowest LVE; ties to the earlier one).
+pub fn choose_target(bests: &[(String, Scores)], baseline_r: f64) -> Option<usize> {
+    (0..bests.len()).min_by(|&a, &b| {
+        let (sa, sb) = (shortfall(&bests[a].1, baseline_r), shortfall(&bests[b].1, baseline_r));
+        sa.total_cmp(&sb).then(bests[a].1.get(Key::Lve).total_cmp(&bests[b].1.get(Key::Lve))).then(a.cmp(&b))
+    })
+}
+
 /// The markdown of stage 0: each target predictor's own LVE and the default synthesis's with it.
-pub fn render_targets(targets: &[(Target, Pooled)], chosen: usize) -> String {
+pub fn render_targets(targets: &[(Target, Pooled)], bests: &[(String, Scores)], chosen: usize) -> String {
     let mut out = String::from(
         "Stage 0, the target predictor (`[target]` of the build: three 256-unit MLPs, each setting \
-         a model of its own per fold; chosen by the LVE of the target trajectory alone):\n\n\
-         | `[target]` | target alone: LVE | r | default synthesis with it: LVE | r |\n|---|---|---|---|---|\n",
+         a model of its own per fold). Each is scored alone, with the code's default settings, and \
+         with stage 1's grid on its models; the one whose best grid setting wins (the bars first, \
+         then LVE) is chosen:\n\n\
+         | `[target]` | target alone: LVE | r | default synthesis: LVE | r | best of stage 1: LVE | \
+         amplitude | speed | settings |\n|---|---|---|---|---|---|---|---|---|\n",
     );
     for (i, (t, p)) in targets.iter().enumerate() {
         let get = |name: &str, key: Key| p.get(name).map_or(f64::NAN, |s| s.get(key));
@@ -197,15 +211,24 @@ pub fn render_targets(targets: &[(Target, Pooled)], chosen: usize) -> String {
         } else {
             format!("`{}`", target_tag(*t))
         };
+        let (settings, best) = match bests.get(i) {
+            Some((name, s)) => {
+                (format!("`{name}`"), [s.get(Key::Lve), s.get(Key::Amplitude), s.get(Key::Speed)])
+            }
+            None => ("n/a".to_owned(), [f64::NAN; 3]),
+        };
         out.push_str(&format!(
-            "| {label} | {} | {} | {} | {} |\n",
+            "| {label} | {} | {} | {} | {} | {} | {} | {} | {settings} |\n",
             cell(get(&own, Key::Lve)),
             cell(get(&own, Key::R)),
             cell(get("quartet", Key::Lve)),
             cell(get("quartet", Key::R)),
+            cell(best[0]),
+            cell(best[1]),
+            cell(best[2]),
         ));
     }
-    out.push_str("\nStages 1 and 2 use the chosen target's models:\n\n");
+    out.push_str("\nStages 1 and 2 on the chosen target's models:\n\n");
     out
 }
 
@@ -472,37 +495,48 @@ pub fn run(args: Args) -> Result<ExitCode> {
         zero.push(per_target);
         lists.push(val_list);
     }
-    // Stage 0: the target predictor with the lowest pooled LVE of its own.
+    // Stage 0 pools each target predictor's reports; stage 1 then scores its grid on each one's
+    // models, and the target whose best stage-1 setting wins (by the same rule as the settings:
+    // the bars first, then LVE) is kept. Reports are named by the target, so `--reuse` never
+    // mixes two targets' reports.
     let mut targets = Vec::new();
     for (i, &t) in stage0.iter().enumerate() {
         let reports: Vec<BTreeMap<String, Scores>> = zero.iter().map(|fold| fold[i].2.clone()).collect();
         targets.push((t, pool(&reports)));
     }
-    let own = |p: &BTreeMap<String, Scores>| {
-        p.get(&format!("hybrid[{TARGET_ONLY}]")).map_or(f64::NAN, |s| s.get(Key::Lve))
-    };
-    let best_target = (0..targets.len())
-        .min_by(|&a, &b| own(&targets[a].1).total_cmp(&own(&targets[b].1)).then(a.cmp(&b)))
-        .context("no target predictor scored")?;
-    eprintln!("tune: stage 0 chose target {}", target_tag(targets[best_target].0));
-    let mut first = Vec::new();
-    let mut models = Vec::new();
-    for (f, val_list) in lists.iter().enumerate() {
-        let model = zero[f][best_target].1.clone();
-        first.push(eval(&triseme, &opts, &model, val_list, &stage1, true, &format!("{f}-grid"))?);
-        models.push((model, val_list.clone()));
+    let mut grids: Vec<Pooled> = Vec::new();
+    for &t in &stage0 {
+        let file = target_file(t);
+        let mut first = Vec::new();
+        for (f, val_list) in lists.iter().enumerate() {
+            let model = &zero[f][grids.len()].1;
+            first.push(eval(&triseme, &opts, model, val_list, &stage1, true, &format!("{f}-grid-{file}"))?);
+        }
+        grids.push(pool(&first));
     }
-    let pooled1 = pool(&first);
-    let baseline_r =
-        pooled1.get("window-mlp").map(|s| s.get(Key::R)).context("no window-mlp in the reports")?;
-    let grid_only = variants(&pooled1);
-    let (best1, _) = choose(&grid_only, baseline_r).context("no variant scored")?;
-    let base = settings_of(best1).unwrap_or_default().to_owned();
+    let baseline = |p: &Pooled| p.get("window-mlp").map(|s| s.get(Key::R));
+    let baseline_r = baseline(&grids[0]).context("no window-mlp in the reports")?;
+    if grids.iter().any(|g| baseline(g) != Some(baseline_r)) {
+        eprintln!("tune: note: the MLP baseline scored differently on different targets' models");
+    }
+    let mut bests: Vec<(String, Scores)> = Vec::new();
+    for g in &grids {
+        let grid_only = variants(g);
+        let (name, scores) = choose(&grid_only, baseline_r).context("no variant scored")?;
+        bests.push((settings_of(name).unwrap_or_default().to_owned(), *scores));
+    }
+    let best_target = choose_target(&bests, baseline_r).context("no target predictor scored")?;
+    let chosen_file = target_file(stage0[best_target]);
+    eprintln!("tune: stage 0 chose target {}", target_tag(stage0[best_target]));
+    let models: Vec<(PathBuf, PathBuf)> =
+        lists.iter().enumerate().map(|(f, l)| (zero[f][best_target].1.clone(), l.clone())).collect();
+    let pooled1 = grids[best_target].clone();
+    let base = bests[best_target].0.clone();
     eprintln!("tune: stage 1 chose {base}");
     let stage2 = sweep(&base, opts.quick);
     let mut second = Vec::new();
     for (f, (model, list)) in models.iter().enumerate() {
-        second.push(eval(&triseme, &opts, model, list, &stage2, false, &format!("{f}-sweep"))?);
+        second.push(eval(&triseme, &opts, model, list, &stage2, false, &format!("{f}-sweep-{chosen_file}"))?);
     }
     let mut pooled = pooled1.clone();
     pooled.extend(pool(&second).into_iter().filter(|(n, _)| settings_of(n).is_some()));
@@ -515,7 +549,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     );
     let section = render(&pooled, chosen, baseline_r, &invocation, opts.folds, opts.fold_size).replacen(
         "| settings |",
-        &format!("{}| settings |", render_targets(&targets, best_target)),
+        &format!("{}| settings |", render_targets(&targets, &bests, best_target)),
         1,
     );
     println!("{section}");
@@ -594,12 +628,24 @@ mod tests {
         let mut p = Pooled::new();
         p.insert(format!("hybrid[{TARGET_ONLY}]"), Scores { frames: 1.0, values: [2.5, 0.8, 0.8, 0.7, 1.0] });
         p.insert("quartet".to_owned(), Scores { frames: 1.0, values: [2.4, 0.9, 0.9, 0.9, 1.0] });
-        let md = render_targets(&[((15, 0.01), Pooled::new()), ((21, 0.03), p)], 1);
+        let best = Scores { frames: 1.0, values: [2.3, 0.9, 0.95, 0.9, 1.0] };
+        let bests = [("blend=0.3".to_owned(), best), ("blend=0.4".to_owned(), best)];
+        let md = render_targets(&[((15, 0.01), Pooled::new()), ((21, 0.03), p.clone())], &bests[..1], 1);
         assert!(md.contains("| `input_frames = 15, alpha = 0.01` | n/a |"), "{md}");
         assert!(
-            md.contains("| **chosen: `input_frames = 21, alpha = 0.03`** | 2.500 | 0.800 | 2.400 | 0.900 |"),
+            md.contains(
+                "| **chosen: `input_frames = 21, alpha = 0.03`** | 2.500 | 0.800 | 2.400 | 0.900 | n/a |"
+            ),
             "{md}"
         );
+        // The best grid setting decides, the bars before LVE: 1 beats 0 on LVE; 2 is lower
+        // still but misses the amplitude bar.
+        let worse = Scores { frames: 1.0, values: [2.35, 0.9, 0.95, 0.9, 1.0] };
+        let flat = Scores { frames: 1.0, values: [2.2, 0.9, 0.80, 0.9, 1.0] };
+        let bests = [("a".to_owned(), worse), ("b".to_owned(), best), ("c".to_owned(), flat)];
+        assert_eq!(choose_target(&bests, 0.85), Some(1));
+        assert_eq!(choose_target(&bests[2..], 0.85), Some(0));
+        assert_eq!(choose_target(&[], 0.85), None);
         assert_eq!(sweep("blend=0.3", false).len(), 11);
         assert_eq!(settings_of("hybrid[gain=1]"), Some("gain=1"));
         assert_eq!(settings_of("quartet"), None);

@@ -290,14 +290,14 @@ impl Default for TargetConfig {
     fn default() -> Self {
         // Three 256-unit MLPs: on the GRID validation split as accurate as one 1,024-unit MLP
         // (the baseline) and, averaged, better, at a tenth of the training time. The input
-        // window (21 frames, 0.84 s) and L2 penalty (3·10⁻²) are stage 0 of
-        // `cargo xtask experiment tune`: the lowest validation LVE of the trajectory alone
-        // (docs/synthesis.md).
+        // window (21 frames, 0.84 s) and L2 penalty (10⁻¹) are stage 0 of
+        // `cargo xtask experiment tune`: the target with which the hybrid's best setting has
+        // the lowest validation LVE (docs/synthesis.md).
         TargetConfig {
             kind: TargetKind::Mlp,
             input_frames: 21,
             hidden: 256,
-            alpha: 3e-2,
+            alpha: 1e-1,
             seeds: 3,
             max_epochs: 60,
         }
