@@ -81,16 +81,17 @@ pub fn reconstruct<B: LinearBasis + ?Sized>(
     let frames = coefficients.rows();
     let width = face.mean_face.len();
     let mut data = Vec::with_capacity(frames * width);
-    for (frame, row) in coefficients.iter_rows().enumerate() {
-        let region =
-            basis.reconstruct(row).map_err(|e| AnimationError::Basis { frame, reason: e.to_string() })?;
-        if region.len() != 3 * face.region.len() {
-            return Err(AnimationError::BasisOutput {
-                frame,
-                expected: 3 * face.region.len(),
-                actual: region.len(),
-            });
-        }
+    // All rows at once (a basis may read its components once per block of rows); an error of
+    // the basis names the first frame, as every row has the same shape.
+    let all = basis
+        .reconstruct_rows(coefficients)
+        .map_err(|e| AnimationError::Basis { frame: 0, reason: e.to_string() })?;
+    let expected = 3 * face.region.len();
+    if all.len() != frames * expected {
+        return Err(AnimationError::BasisOutput { frame: 0, expected, actual: all.len() / frames.max(1) });
+    }
+    for frame in 0..frames {
+        let region = &all[frame * expected..(frame + 1) * expected];
         let start = data.len();
         data.extend_from_slice(face.mean_face);
         let out = &mut data[start..];

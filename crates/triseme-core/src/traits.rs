@@ -83,6 +83,17 @@ pub trait LinearBasis {
     /// The shape vector with coefficients `coefficients`.
     fn reconstruct(&self, coefficients: &[f64]) -> Result<Vec<f64>, Self::Error>;
 
+    /// The shape vectors of every row of `coefficients`, one after another (`rows × length`):
+    /// by default [`LinearBasis::reconstruct`] row by row; a basis may compute them together
+    /// (e.g. reading its components once per block of rows), with the same values.
+    fn reconstruct_rows(&self, coefficients: &crate::Matrix) -> Result<Vec<f64>, Self::Error> {
+        let mut out = Vec::new();
+        for row in coefficients.iter_rows() {
+            out.extend(self.reconstruct(row)?);
+        }
+        Ok(out)
+    }
+
     /// `(coefficients, vector length)` when the basis knows them, so callers can check
     /// shapes before projecting or reconstructing.
     fn dims(&self) -> Option<(usize, usize)> {

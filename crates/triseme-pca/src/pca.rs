@@ -450,4 +450,47 @@ impl LinearBasis for Pca {
     fn reconstruct(&self, coefficients: &[f64]) -> Result<Vec<f64>, PcaError> {
         self.try_reconstruct(coefficients)
     }
+
+    /// Row by row as [`Pca::reconstruct_into`] (the same sums in the same order, so the same
+    /// bits), but in blocks of rows that read each component once per block instead of once per
+    /// row: the components (dimension × k) are what the memory traffic was.
+    fn reconstruct_rows(&self, coefficients: &triseme_core::Matrix) -> Result<Vec<f64>, PcaError> {
+        const BLOCK: usize = 8;
+        let (rows, k) = (coefficients.rows(), coefficients.cols());
+        if k > self.k {
+            return Err(PcaError::DimensionMismatch { row: 0, expected: self.k, actual: k });
+        }
+        for (row, values) in coefficients.iter_rows().enumerate() {
+            if let Some((column, &value)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                return Err(PcaError::NonFinite { row, column, value });
+            }
+        }
+        let dim = self.dim;
+        let mut out = Vec::with_capacity(rows * dim);
+        for _ in 0..rows {
+            out.extend_from_slice(&self.mean);
+        }
+        if dim == 0 {
+            return Ok(out);
+        }
+        let fill = |(b, block): (usize, &mut [f64])| {
+            for (c, comp) in self.components.chunks_exact(dim).take(k).enumerate() {
+                for (r, o) in block.chunks_exact_mut(dim).enumerate() {
+                    let coefficient = coefficients.row(b * BLOCK + r)[c];
+                    for (x, v) in o.iter_mut().zip(comp) {
+                        *x += coefficient * v;
+                    }
+                }
+            }
+        };
+        // Blocks are independent (each row's sums stay in component order): side by side when
+        // there is enough work (a 3 s utterance of a 50-component face is ~5 M products).
+        if rows * dim * k >= 1 << 20 {
+            use rayon::prelude::*;
+            out.par_chunks_mut(BLOCK * dim).enumerate().for_each(fill);
+        } else {
+            out.chunks_mut(BLOCK * dim).enumerate().for_each(fill);
+        }
+        Ok(out)
+    }
 }

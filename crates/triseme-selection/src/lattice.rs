@@ -199,6 +199,32 @@ pub(crate) trait Joiner {
         j: usize,
         stats: &mut SearchStats,
     ) -> Result<(f64, usize, f64), SelectionError>;
+
+    /// [`Joiner::best`] for each node `j` of `nodes` (into slot `to`), in order, into `out`;
+    /// on an error, the position in `nodes` of the first failing node and its error. A joiner
+    /// whose answers do not depend on the nodes asked before may answer them in parallel.
+    #[allow(clippy::too_many_arguments)]
+    fn best_all(
+        &mut self,
+        slot: usize,
+        prev: &[Node<'_>],
+        prev_active: &[usize],
+        preds: &[usize],
+        prev_d: &[f64],
+        to: &[Node<'_>],
+        nodes: &[usize],
+        out: &mut Vec<(f64, usize, f64)>,
+        stats: &mut SearchStats,
+    ) -> Result<(), (usize, SelectionError)> {
+        out.clear();
+        for (e, &j) in nodes.iter().enumerate() {
+            out.push(
+                self.best(slot, prev, prev_active, preds, prev_d, &to[j], j, stats)
+                    .map_err(|err| (e, err))?,
+            );
+        }
+        Ok(())
+    }
 }
 
 /// The driver: active lists (cap, Lemma 2), Lemma 1 per slot, back pointers.
@@ -226,6 +252,7 @@ fn search<J: Joiner>(
     back.push(vec![usize::MAX; active[0].len()]);
     phi_in.push(vec![0.0; active[0].len()]);
     let mut preds: Vec<usize> = Vec::new();
+    let mut found: Vec<(f64, usize, f64)> = Vec::new();
 
     for i in 1..n {
         let prev_d = &d[i - 1];
@@ -238,20 +265,24 @@ fn search<J: Joiner>(
             preds.retain(|&p| prev_d[p] <= limit);
         }
         joiner.begin(&slots[i - 1], &active[i - 1], &preds, prev_d);
+        let answered = joiner.best_all(
+            i - 1,
+            &slots[i - 1],
+            &active[i - 1],
+            &preds,
+            prev_d,
+            &slots[i],
+            &active[i],
+            &mut found,
+            &mut stats,
+        );
+        // The first failing node in order, as a node-by-node search would report it: an
+        // overflow before the joiner's first error comes first.
+        let failed = answered.as_ref().err().map_or(active[i].len(), |(e, _)| *e);
         let mut di = Vec::with_capacity(active[i].len());
         let mut bi = Vec::with_capacity(active[i].len());
         let mut pi = Vec::with_capacity(active[i].len());
-        for &j in &active[i] {
-            let (best, best_p, best_phi) = joiner.best(
-                i - 1,
-                &slots[i - 1],
-                &active[i - 1],
-                &preds,
-                prev_d,
-                &slots[i][j],
-                j,
-                &mut stats,
-            )?;
+        for (&j, &(best, best_p, best_phi)) in active[i][..failed].iter().zip(&found) {
             let total = best + slots[i][j].theta;
             if !total.is_finite() {
                 return Err(SelectionError::CostOverflow { slot: i, value: total });
@@ -259,6 +290,9 @@ fn search<J: Joiner>(
             di.push(total);
             bi.push(best_p);
             pi.push(best_phi);
+        }
+        if let Err((_, error)) = answered {
+            return Err(error);
         }
         d.push(di);
         back.push(bi);
@@ -358,7 +392,7 @@ impl<C: ConcatenationCost + ?Sized> Joiner for PairJoiner<'_, C> {
 const HEAD: usize = 8;
 
 /// The bulk kernel of [`shortest_path_negative_cosine`]. Buffers are reused across slots.
-#[derive(Default)]
+#[derive(Default, Clone)]
 pub(crate) struct CosineJoiner {
     dim: usize,
     head: usize,
@@ -375,7 +409,70 @@ pub(crate) struct CosineJoiner {
     bound: Vec<f64>,
 }
 
+/// One chunk's answers of [`CosineJoiner::best_all`]: the answers in order, the evaluations,
+/// and the chunk's first failure (its position among all the nodes, its error).
+type ChunkAnswers = (Vec<(f64, usize, f64)>, usize, Option<(usize, SelectionError)>);
+
+/// Predecessor–node pairs in a slot below which [`CosineJoiner::best_all`] stays on the calling
+/// thread (splitting costs more than it saves).
+const PARALLEL_PAIRS: usize = 1 << 15;
+
 impl Joiner for CosineJoiner {
+    /// Each node's answer depends only on [`Joiner::begin`]'s state, so large slots are split
+    /// into one chunk per thread, each with its own copy of the scratch buffers; the answers
+    /// (and the evaluation count) are the same bits as node by node.
+    fn best_all(
+        &mut self,
+        slot: usize,
+        prev: &[Node<'_>],
+        prev_active: &[usize],
+        preds: &[usize],
+        prev_d: &[f64],
+        to: &[Node<'_>],
+        nodes: &[usize],
+        out: &mut Vec<(f64, usize, f64)>,
+        stats: &mut SearchStats,
+    ) -> Result<(), (usize, SelectionError)> {
+        use rayon::prelude::*;
+        let threads = rayon::current_num_threads();
+        if threads < 2 || preds.len() * nodes.len() < PARALLEL_PAIRS {
+            out.clear();
+            for (e, &j) in nodes.iter().enumerate() {
+                out.push(
+                    self.best(slot, prev, prev_active, preds, prev_d, &to[j], j, stats)
+                        .map_err(|err| (e, err))?,
+                );
+            }
+            return Ok(());
+        }
+        let chunk = nodes.len().div_ceil(threads);
+        let parts: Vec<ChunkAnswers> = nodes
+            .par_chunks(chunk)
+            .enumerate()
+            .map(|(c, part)| {
+                let mut joiner = self.clone();
+                let mut local = SearchStats::default();
+                let mut answers = Vec::with_capacity(part.len());
+                for (e, &j) in part.iter().enumerate() {
+                    match joiner.best(slot, prev, prev_active, preds, prev_d, &to[j], j, &mut local) {
+                        Ok(a) => answers.push(a),
+                        Err(err) => return (answers, local.evaluations, Some((c * chunk + e, err))),
+                    }
+                }
+                (answers, local.evaluations, None)
+            })
+            .collect();
+        out.clear();
+        for (answers, evaluations, failed) in parts {
+            out.extend(answers);
+            stats.evaluations += evaluations;
+            if let Some(failed) = failed {
+                return Err(failed);
+            }
+        }
+        Ok(())
+    }
+
     fn begin(&mut self, prev: &[Node<'_>], prev_active: &[usize], preds: &[usize], prev_d: &[f64]) {
         let n = preds.len();
         self.dim = prev[prev_active[preds[0]]].join.tangent.len();

@@ -89,6 +89,30 @@ fn the_trait_returns_the_same_errors_as_the_inherent_methods() {
 }
 
 #[test]
+fn all_rows_at_once_are_the_rows_one_by_one_bit_for_bit() {
+    use triseme_core::LinearBasis;
+    let pca = fitted();
+    // 19 rows: two full blocks of 8 and a partial one; 2 of the 3 coefficients, then all 3.
+    for k in [2, 3] {
+        let values: Vec<f64> = (0..19 * k).map(|i| ((i * 37 % 23) as f64 - 11.0) * 0.173).collect();
+        let coefficients = Matrix::new(19, k, values).unwrap();
+        let together = pca.reconstruct_rows(&coefficients).unwrap();
+        let one_by_one: Vec<f64> =
+            coefficients.iter_rows().flat_map(|r| LinearBasis::reconstruct(&pca, r).unwrap()).collect();
+        assert_eq!(together.len(), 19 * 6);
+        assert!(together.iter().zip(&one_by_one).all(|(a, b)| a.to_bits() == b.to_bits()));
+    }
+    let mut bad = Matrix::new(3, 3, vec![0.5; 9]).unwrap();
+    bad.row_mut(2)[1] = f64::INFINITY;
+    assert!(matches!(pca.reconstruct_rows(&bad), Err(PcaError::NonFinite { row: 2, column: 1, .. })));
+    let wide = Matrix::new(2, 4, vec![0.5; 8]).unwrap();
+    assert!(matches!(
+        pca.reconstruct_rows(&wide),
+        Err(PcaError::DimensionMismatch { expected: 3, actual: 4, .. })
+    ));
+}
+
+#[test]
 fn stored_parts_are_validated() {
     let pca = fitted();
     let parts: PcaParts = pca.clone().into();
