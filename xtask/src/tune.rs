@@ -153,35 +153,77 @@ pub fn choose(candidates: &BTreeMap<String, Scores>, baseline_r: f64) -> Option<
 /// The variant that outputs the target trajectory alone (no units, gain, detail or closure).
 pub const TARGET_ONLY: &str = "blend=0,gain=1,detail=0,closure=0";
 
-/// Stage 0's target predictors, as `[target]` build settings: (input window in frames, L2 α)
-/// of the ensemble of MLPs.
-pub fn targets(quick: bool) -> Vec<(usize, f64)> {
+/// Stage 0's target predictors, as `[target]` build settings: single windows of the code's
+/// ensemble (three MLPs) and ensembles that mix windows.
+pub fn targets(quick: bool) -> Vec<Target> {
+    let one = |frames, alpha| Target { frames, alpha, extra: &[], seeds: 3 };
     if quick {
-        vec![(15, 0.01), (21, 0.03)]
+        vec![one(15, 0.01), one(21, 0.03)]
     } else {
-        vec![(15, 0.01), (21, 0.01), (21, 0.03), (21, 0.1), (25, 0.03), (31, 0.03), (31, 0.1), (41, 0.03)]
+        vec![
+            one(15, 0.01),
+            one(21, 0.01),
+            one(21, 0.03),
+            one(21, 0.1),
+            one(25, 0.03),
+            one(31, 0.03),
+            one(31, 0.1),
+            one(41, 0.03),
+            Target { extra: &[31], ..one(21, 0.1) },
+            Target { extra: &[15, 31], seeds: 2, ..one(21, 0.1) },
+            Target { extra: &[15, 31], ..one(21, 0.1) },
+        ]
     }
 }
 
-/// A build configuration that sets only the target predictor's window and α.
-pub fn target_toml((frames, alpha): (usize, f64)) -> String {
-    format!("[target]\ninput_frames = {frames}\nalpha = {alpha}\n")
+/// A target predictor's `[target]` settings: the input window in frames, the L2 α, further
+/// windows (`extra_input_frames`) and MLPs per window (`seeds`; the code's default is 3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Target {
+    /// `input_frames`.
+    pub frames: usize,
+    /// `alpha`.
+    pub alpha: f64,
+    /// `extra_input_frames`.
+    pub extra: &'static [usize],
+    /// `seeds`.
+    pub seeds: usize,
 }
 
-/// A target predictor's `[target]` settings: (input window in frames, L2 α).
-pub type Target = (usize, f64);
+/// A build configuration that sets the target predictor's keys, every one explicitly (so a
+/// later change of the code's defaults cannot change what a setting builds).
+pub fn target_toml(t: Target) -> String {
+    format!(
+        "[target]\ninput_frames = {}\nalpha = {}\nextra_input_frames = {:?}\nseeds = {}\n",
+        t.frames, t.alpha, t.extra, t.seeds
+    )
+}
 
 /// A method's pooled scores by name.
 pub type Pooled = BTreeMap<String, Scores>;
 
 /// A target predictor's name in tables.
-pub fn target_tag((frames, alpha): (usize, f64)) -> String {
-    format!("input_frames = {frames}, alpha = {alpha}")
+pub fn target_tag(t: Target) -> String {
+    let mut out = format!("input_frames = {}, alpha = {}", t.frames, t.alpha);
+    if !t.extra.is_empty() {
+        out.push_str(&format!(", extra_input_frames = {:?}", t.extra));
+    }
+    if t.seeds != 3 {
+        out.push_str(&format!(", seeds = {}", t.seeds));
+    }
+    out
 }
 
 /// A target predictor's name in file names.
-fn target_file((frames, alpha): (usize, f64)) -> String {
-    format!("w{frames}-a{alpha}")
+fn target_file(t: Target) -> String {
+    let mut out = format!("w{}-a{}", t.frames, t.alpha);
+    for w in t.extra {
+        out.push_str(&format!("-x{w}"));
+    }
+    if t.seeds != 3 {
+        out.push_str(&format!("-s{}", t.seeds));
+    }
+    out
 }
 
 /// Stage 0's choice among the target predictors, given each one's best stage-1 setting: the
@@ -196,8 +238,9 @@ pub fn choose_target(bests: &[(String, Scores)], baseline_r: f64) -> Option<usiz
 /// The markdown of stage 0: each target predictor's own LVE and the default synthesis's with it.
 pub fn render_targets(targets: &[(Target, Pooled)], bests: &[(String, Scores)], chosen: usize) -> String {
     let mut out = String::from(
-        "Stage 0, the target predictor (`[target]` of the build: three 256-unit MLPs, each setting \
-         a model of its own per fold). Each is scored alone, with the code's default settings, and \
+        "Stage 0, the target predictor (`[target]` of the build: 256-unit MLPs, three per input \
+         window unless `seeds` says otherwise, averaged; each setting a model of its own per \
+         fold). Each is scored alone, with the code's default settings, and \
          with stage 1's grid on its models; the one whose best grid setting wins (the bars first, \
          then LVE) is chosen:\n\n\
          | `[target]` | target alone: LVE | r | default synthesis: LVE | r | best of stage 1: LVE | \
@@ -260,7 +303,7 @@ pub fn sweep(base: &str, quick: bool) -> Vec<String> {
         [
             ("same-quartet", &["0.3", "0.6", "0.8", "0.95"]),
             ("average", &["8", "16", "32", "48"]),
-            ("cutoff", &["6", "7", "10"]),
+            ("cutoff", &["7", "8", "10", "12"]),
         ]
     };
     sets.iter().flat_map(|(key, values)| values.iter().map(move |v| format!("{base},{key}={v}"))).collect()
@@ -567,7 +610,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         println!(
             "the code's default scores differently (LVE {}): set TargetConfig::default in \
              crates/triseme/src/config.rs to the chosen target and DEFAULT_GUIDE / SAME_QUARTET_COST / \
-             DEFAULT_AVERAGE / DEFAULT_CUTOFF_HZ in crates/triseme/src/synth.rs to the chosen settings",
+             DEFAULT_HYBRID_AVERAGE / DEFAULT_HYBRID_CUTOFF_HZ in crates/triseme/src/synth.rs to the chosen settings",
             cell(d.get(Key::Lve))
         );
     }
@@ -623,14 +666,30 @@ mod tests {
     fn grid_sweep_names_and_splice() {
         assert_eq!(grid(false).len(), 96);
         assert!(grid(false).contains(&"blend=0.3,gain=1.06,detail=0.25,closure=0.7".to_owned()));
-        assert_eq!(targets(false)[0], (15, 0.01));
-        assert_eq!(target_toml((21, 0.03)), "[target]\ninput_frames = 21\nalpha = 0.03\n");
+        let one = |frames, alpha| Target { frames, alpha, extra: &[], seeds: 3 };
+        assert_eq!(targets(false)[0], one(15, 0.01));
+        assert_eq!(
+            target_toml(one(21, 0.03)),
+            "[target]\ninput_frames = 21\nalpha = 0.03\nextra_input_frames = []\nseeds = 3\n"
+        );
+        let mixed = Target { extra: &[15, 31], seeds: 2, ..one(21, 0.1) };
+        assert_eq!(
+            target_toml(mixed),
+            "[target]\ninput_frames = 21\nalpha = 0.1\nextra_input_frames = [15, 31]\nseeds = 2\n"
+        );
+        assert_eq!(
+            target_tag(mixed),
+            "input_frames = 21, alpha = 0.1, extra_input_frames = [15, 31], seeds = 2"
+        );
+        assert_eq!(target_file(mixed), "w21-a0.1-x15-x31-s2");
+        assert_eq!(target_file(one(21, 0.1)), "w21-a0.1");
         let mut p = Pooled::new();
         p.insert(format!("hybrid[{TARGET_ONLY}]"), Scores { frames: 1.0, values: [2.5, 0.8, 0.8, 0.7, 1.0] });
         p.insert("quartet".to_owned(), Scores { frames: 1.0, values: [2.4, 0.9, 0.9, 0.9, 1.0] });
         let best = Scores { frames: 1.0, values: [2.3, 0.9, 0.95, 0.9, 1.0] };
         let bests = [("blend=0.3".to_owned(), best), ("blend=0.4".to_owned(), best)];
-        let md = render_targets(&[((15, 0.01), Pooled::new()), ((21, 0.03), p.clone())], &bests[..1], 1);
+        let md =
+            render_targets(&[(one(15, 0.01), Pooled::new()), (one(21, 0.03), p.clone())], &bests[..1], 1);
         assert!(md.contains("| `input_frames = 15, alpha = 0.01` | n/a |"), "{md}");
         assert!(
             md.contains(
@@ -646,7 +705,7 @@ mod tests {
         assert_eq!(choose_target(&bests, 0.85), Some(1));
         assert_eq!(choose_target(&bests[2..], 0.85), Some(0));
         assert_eq!(choose_target(&[], 0.85), None);
-        assert_eq!(sweep("blend=0.3", false).len(), 11);
+        assert_eq!(sweep("blend=0.3", false).len(), 12);
         assert_eq!(settings_of("hybrid[gain=1]"), Some("gain=1"));
         assert_eq!(settings_of("quartet"), None);
         let page = format!("intro\n{BEGIN}\nold\n{END}\ntail\n");

@@ -143,11 +143,12 @@ pub(crate) fn run(args: &SynthArgs, list: &Path, bars: &Bars) -> Result<()> {
     // The rule is checked once, before any line (a bad rule is not a per-line failure).
     let first = crate::commands::synthesizer(&model, args.rule, &args.settings)?;
     let mode = crate::commands::resolve_mode(args.synthesis, args.average, &first, bars);
+    let base = SynthOptions::mode(mode);
     let mut options = SynthOptions {
         fps: args.fps.unwrap_or(config.corpus.fps),
-        cutoff_hz: (!args.no_filter).then_some(args.cutoff),
+        cutoff_hz: if args.no_filter { None } else { args.cutoff.or(base.cutoff_hz) },
         expressions: args.expressions.clone(),
-        ..SynthOptions::mode(mode)
+        ..base
     };
     if let Some(average) = args.average {
         options = options.with_average(average);

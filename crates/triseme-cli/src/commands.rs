@@ -50,11 +50,12 @@ pub(crate) fn synth(args: SynthArgs, bars: &Bars) -> Result<()> {
     }
     let synth = synthesizer(&model, args.rule, &args.settings)?;
     let mode = resolve_mode(args.synthesis, args.average, &synth, bars);
+    let base = SynthOptions::mode(mode);
     let mut options = SynthOptions {
         fps: args.fps.unwrap_or(config.corpus.fps),
-        cutoff_hz: (!args.no_filter).then_some(args.cutoff),
+        cutoff_hz: if args.no_filter { None } else { args.cutoff.or(base.cutoff_hz) },
         expressions: args.expressions,
-        ..SynthOptions::mode(mode)
+        ..base
     };
     if let Some(average) = args.average {
         options = options.with_average(average);
@@ -361,7 +362,8 @@ fn run_eval(
     let quartet = Synthesizer::new(model, triseme::RuleKind::Quartet)?;
     let options_for = |mode: triseme::SynthMode, synth: &Synthesizer<'_>| {
         let mode = resolve_mode(Some(mode), args.average, synth, bars);
-        let o = SynthOptions { cutoff_hz: Some(args.cutoff), ..SynthOptions::mode(mode) };
+        let base = SynthOptions::mode(mode);
+        let o = SynthOptions { cutoff_hz: args.cutoff.or(base.cutoff_hz), ..base };
         match args.average {
             Some(a) => o.with_average(a),
             None => o,

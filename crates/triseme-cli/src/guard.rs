@@ -213,7 +213,9 @@ fn synth(a: &SynthArgs) -> Result<()> {
     if let Some(n) = a.average {
         average(n)?;
     }
-    cutoff(a.cutoff)?;
+    if let Some(c) = a.cutoff {
+        cutoff(c)?;
+    }
     if let Some(fps) = a.fps {
         in_range("--fps", fps, FPS_RANGE, "frames per second")?;
     }
@@ -249,7 +251,9 @@ fn eval(a: &EvalArgs) -> Result<()> {
     if let Some(n) = a.average {
         average(n)?;
     }
-    cutoff(a.cutoff)?;
+    if let Some(c) = a.cutoff {
+        cutoff(c)?;
+    }
     if let Some(j) = &a.json {
         plain_output(j, "the report")?;
         let mut inputs: Vec<(&str, &Path)> = vec![("model", &a.model), ("corpus", &a.corpus)];

@@ -256,9 +256,9 @@ struct SynthArgs {
     /// contexts, then to the neutral face (docs/selection.md).
     #[arg(long, default_value = "quartet", value_parser = values::Rule)]
     rule: triseme::RuleKind,
-    /// Low-pass cut-off in Hz.
-    #[arg(long, default_value_t = triseme_animation_default_cutoff(), allow_negative_numbers = true)]
-    cutoff: f64,
+    /// Low-pass cut-off in Hz (default: the synthesis method's, 10 hybrid, 8 averaged and paper).
+    #[arg(long, allow_negative_numbers = true)]
+    cutoff: Option<f64>,
     /// Turn the low-pass filter off.
     #[arg(long)]
     no_filter: bool,
@@ -320,9 +320,9 @@ struct EvalArgs {
     /// Average this many recorded units per slot (default 16 hybrid, 24 averaged).
     #[arg(long)]
     average: Option<usize>,
-    /// Low-pass cut-off in Hz.
-    #[arg(long, default_value_t = triseme_animation_default_cutoff(), allow_negative_numbers = true)]
-    cutoff: f64,
+    /// Low-pass cut-off in Hz (default: each synthesis method's, 10 hybrid, 8 averaged and paper).
+    #[arg(long, allow_negative_numbers = true)]
+    cutoff: Option<f64>,
     /// Also score the hybrid synthesis (quartet rule) with these settings, `key=value,…` as in
     /// `synth --set`; repeatable, each named `hybrid[SETTINGS]` in the report.
     #[arg(long = "variant", value_name = "SETTINGS")]
@@ -330,10 +330,6 @@ struct EvalArgs {
     /// Write the full report as JSON.
     #[arg(long)]
     json: Option<PathBuf>,
-}
-
-fn triseme_animation_default_cutoff() -> f64 {
-    triseme::synth::DEFAULT_CUTOFF_HZ
 }
 
 fn load_config(corpus: &Path, explicit: Option<&Path>) -> Result<BuildConfig> {

@@ -762,7 +762,7 @@ pub enum WindowModel {
     Ridge(Ridge),
     /// The two-layer MLP.
     Mlp(Mlp),
-    /// The mean prediction of several models (e.g. MLPs from different seeds).
+    /// The mean prediction of several models (e.g. MLPs from different seeds or input windows).
     Ensemble(Vec<WindowModel>),
 }
 
@@ -790,12 +790,31 @@ impl WindowModel {
         }
     }
 
+    /// The ensemble of its members whose input window is at most `max_input_frames` frames, or,
+    /// if none is, of its narrowest members; `None` when that is the whole model (not an
+    /// ensemble, or every member fits). A stream with a short look-ahead predicts with these:
+    /// a member's right context beyond the known phones is only its edge padding.
+    pub fn narrowed(&self, max_input_frames: usize) -> Option<WindowModel> {
+        let WindowModel::Ensemble(list) = self else { return None };
+        let narrowest = list.iter().map(|m| m.spec().input_frames).min()?;
+        let limit = max_input_frames.max(narrowest);
+        let kept: Vec<WindowModel> =
+            list.iter().filter(|m| m.spec().input_frames <= limit).cloned().collect();
+        (kept.len() < list.len()).then_some(WindowModel::Ensemble(kept))
+    }
+
     /// The shape.
     pub fn spec(&self) -> &WindowSpec {
         match self {
             WindowModel::Ridge(r) => &r.spec,
             WindowModel::Mlp(m) => &m.spec,
-            WindowModel::Ensemble(list) => list.first().map_or(&EMPTY_SPEC, |m| m.spec()),
+            // The widest member's: what a caller needs of the labels around a frame (members
+            // share the labels, outputs and width; the predictor checks the width).
+            WindowModel::Ensemble(list) => list
+                .iter()
+                .map(|m| m.spec())
+                .reduce(|a, b| if b.input_frames > a.input_frames { b } else { a })
+                .unwrap_or(&EMPTY_SPEC),
         }
     }
 }

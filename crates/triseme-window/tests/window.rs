@@ -103,6 +103,24 @@ fn ensemble_is_the_mean_of_its_members() {
         assert!((0.5 * (a + b) - m).abs() < 1e-6);
     }
     assert!(matches!(WindowModel::Ensemble(vec![]).predict(&ls[0]), Err(WindowError::Corrupt { .. })));
+    // Members of different input windows: each reads its own window, and the ensemble's spec is
+    // the widest member's (what a caller must supply around a frame).
+    let wide_spec = WindowSpec { input_frames: SPEC.input_frames + 4, ..SPEC };
+    let w = WindowModel::Ridge(Ridge::fit(wide_spec, &s, &[1.0]).unwrap());
+    let mixed = WindowModel::Ensemble(vec![r.clone(), w.clone()]);
+    assert_eq!(mixed.spec().input_frames, wide_spec.input_frames);
+    assert_eq!(WindowModel::Ensemble(vec![w.clone(), r.clone()]).spec().input_frames, wide_spec.input_frames);
+    // Narrowed to a window: the members within it, else the narrowest; the whole model: None.
+    let wide2 = WindowModel::Ridge(Ridge::fit(wide_spec, &s, &[100.0]).unwrap());
+    let three = WindowModel::Ensemble(vec![w.clone(), r.clone(), wide2.clone()]);
+    assert_eq!(three.narrowed(SPEC.input_frames), Some(WindowModel::Ensemble(vec![r.clone()])));
+    assert_eq!(three.narrowed(1), Some(WindowModel::Ensemble(vec![r.clone()])));
+    assert_eq!(three.narrowed(wide_spec.input_frames), None);
+    assert_eq!(r.narrowed(1), None);
+    let (pw, pm) = (w.predict(&ls[0]).unwrap(), mixed.predict(&ls[0]).unwrap());
+    for ((a, b), m) in pr.iter().zip(&pw).zip(&pm) {
+        assert!((0.5 * (a + b) - m).abs() < 1e-6);
+    }
 }
 
 #[test]

@@ -708,9 +708,11 @@ fn train_target(
     let kinds: Vec<WindowKind> = match t.kind {
         TargetKind::None => return Ok(model),
         TargetKind::Ridge => vec![WindowKind::Ridge { input_frames: t.input_frames }],
-        TargetKind::Mlp => (0..t.seeds as u64)
-            .map(|seed| WindowKind::Mlp {
-                input_frames: t.input_frames,
+        TargetKind::Mlp => std::iter::once(t.input_frames)
+            .chain(t.extra_input_frames.iter().copied())
+            .flat_map(|input_frames| (0..t.seeds as u64).map(move |seed| (input_frames, seed)))
+            .map(|(input_frames, seed)| WindowKind::Mlp {
+                input_frames,
                 config: triseme_window::MlpConfig {
                     hidden: t.hidden,
                     alpha: t.alpha,

@@ -264,6 +264,10 @@ pub struct TargetConfig {
     pub kind: TargetKind,
     /// Input window in frames (odd).
     pub input_frames: usize,
+    /// Further input windows (odd): the ensemble trains `seeds` MLPs for each window of
+    /// `input_frames` and these, and averages them all. Empty by default.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub extra_input_frames: Vec<usize>,
     /// Hidden units per layer of the MLP.
     pub hidden: usize,
     /// L2 penalty of the MLP.
@@ -288,17 +292,18 @@ pub enum TargetKind {
 
 impl Default for TargetConfig {
     fn default() -> Self {
-        // Three 256-unit MLPs: on the GRID validation split as accurate as one 1,024-unit MLP
-        // (the baseline) and, averaged, better, at a tenth of the training time. The input
-        // window (21 frames, 0.84 s) and L2 penalty (10⁻¹) are stage 0 of
-        // `cargo xtask experiment tune`: the target with which the hybrid's best setting has
-        // the lowest validation LVE (docs/synthesis.md).
+        // 256-unit MLPs, two per input window of 21, 15 and 31 frames (0.84, 0.6 and 1.24 s),
+        // L2 penalty 10⁻¹, all six averaged: stage 0 of `cargo xtask experiment tune`, the
+        // target with which the hybrid's best setting has the lowest validation LVE (mixing
+        // windows beat one window with more seeds there; docs/synthesis.md). One 256-unit MLP
+        // is as accurate as the 1,024-unit baseline at a tenth of its training time.
         TargetConfig {
             kind: TargetKind::Mlp,
             input_frames: 21,
+            extra_input_frames: vec![15, 31],
             hidden: 256,
             alpha: 1e-1,
-            seeds: 3,
+            seeds: 2,
             max_epochs: 60,
         }
     }
@@ -555,6 +560,16 @@ impl BuildConfig {
         let t = &self.target;
         if t.input_frames == 0 || t.input_frames.is_multiple_of(2) || t.input_frames > 101 {
             return invalid("target.input_frames", t.input_frames.to_string(), "must be odd, 1..=101");
+        }
+        if let Some(&w) = t.extra_input_frames.iter().find(|&&w| w == 0 || w.is_multiple_of(2) || w > 101) {
+            return invalid("target.extra_input_frames", w.to_string(), "each must be odd, 1..=101");
+        }
+        if t.extra_input_frames.len() > 4 {
+            return invalid(
+                "target.extra_input_frames",
+                format!("{:?}", t.extra_input_frames),
+                "at most 4 further windows",
+            );
         }
         if t.hidden == 0 || t.hidden > 8192 {
             return invalid("target.hidden", t.hidden.to_string(), "must be 1..=8192");

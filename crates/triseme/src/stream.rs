@@ -20,12 +20,16 @@
 //!   held, evaluated frame by frame with the offline arithmetic; the newest phone, whose
 //!   successor is not known yet, has only its own centre part (the offline rule for a last
 //!   phone).
-//! * **The target trajectory** (hybrid synthesis): the window predictor sees 21 frames of labels
-//!   around a frame by default (±10, and its 5-frame output windows reach ±2 more: ±480 ms at
-//!   25 fps),
+//! * **The target trajectory** (hybrid synthesis): the default predictor mixes input windows
+//!   of 15, 21 and 31 frames (two MLPs each); a window of `w` frames sees `w / 2` frames of
+//!   labels on each side and its 5-frame output windows reach 2 more (±17 frames, 680 ms at
+//!   25 fps, for the widest). With a bounded look-ahead the stream predicts with the members
+//!   whose right context the look-ahead covers, else the narrowest ones
+//!   ([`triseme_window::WindowModel::narrowed`]: at 150–300 ms, the two 15-frame MLPs); without
+//!   a bound, with all of them, as offline. That context is
 //!   more than the look-ahead. Labels beyond `H` are the predictor's own edge padding, i.e.
 //!   the newest phone continued (it is called on the labels up to `H`, as offline synthesis
-//!   calls it on a whole utterance); on the left it keeps that margin (±12 frames by default) of real labels,
+//!   calls it on a whole utterance); on the left it keeps the used predictor's margin of real labels,
 //!   enough to be exact there. `docs/live.md` measures what the missing right context costs.
 //! * **The low-pass**: with a bounded look-ahead, the short-lag filter
 //!   [`triseme_animation::ShortLagLowPass`] (the offline Butterworth sections forward,
@@ -100,7 +104,10 @@ pub struct Stream<'s> {
     synth: &'s Synthesizer<'s>,
     model: &'s Model,
     selector: Selector<'s>,
-    window: Option<&'s triseme_window::WindowModel>,
+    /// The target predictor: with a bounded look-ahead, the members of a mixed-window ensemble
+    /// whose right context the look-ahead covers, else its narrowest ones
+    /// ([`triseme_window::WindowModel::narrowed`]); all of it without a bound.
+    window: Option<std::borrow::Cow<'s, triseme_window::WindowModel>>,
     closed: &'s [(Phoneme, Vec<f64>)],
     options: SynthOptions,
     guide: Option<GuideOptions>,
@@ -183,6 +190,15 @@ impl<'s> Stream<'s> {
         };
         let average = options.guide.map_or(options.average, |g| g.average).max(1);
         let search = *selector.options();
+        let window = window.map(|w| {
+            let narrowed = lookahead.and_then(|la| {
+                let model_fps = model.db.utterances().first().map_or(options.fps, |u| u.fps());
+                // Right context of an input window `w`: w / 2 + the output window's half.
+                let ahead = (la * model_fps).floor() as usize;
+                w.narrowed(2 * ahead.saturating_sub(crate::window::OUTPUT_FRAMES / 2) + 1)
+            });
+            narrowed.map_or(std::borrow::Cow::Borrowed(w), std::borrow::Cow::Owned)
+        });
         Ok(Stream {
             synth,
             model,
@@ -476,8 +492,11 @@ impl<'s> Stream<'s> {
     fn forget(&mut self) -> Result<(), Error> {
         let t = self.timeline_time(self.next_frame);
         let keep_phone = self.phone_at(self.first, t).saturating_sub(2);
-        let margin =
-            self.window.map_or(0, |w| w.spec().input_frames / 2 + crate::window::OUTPUT_FRAMES / 2) + 2;
+        let margin = self
+            .window
+            .as_deref()
+            .map_or(0, |w| w.spec().input_frames / 2 + crate::window::OUTPUT_FRAMES / 2)
+            + 2;
         let label_time = t - (margin as f64) / self.model_fps() - 1.0 / self.options.fps;
         let mut keep = keep_phone;
         while keep > self.first && self.phone(keep - 1).seg.end > label_time {
@@ -614,7 +633,7 @@ impl<'s> Stream<'s> {
             })?;
         }
         x.as_mut_slice().iter_mut().for_each(|v| *v /= ranks as f64);
-        if let (Some(guide), Some(window)) = (&self.guide, self.window) {
+        if let (Some(guide), Some(window)) = (&self.guide, self.window.as_deref()) {
             let target = self.target_rows(window, e0, xe, h)?;
             let a = guide.blend;
             x.as_mut_slice().iter_mut().zip(target.as_slice()).for_each(|(o, t)| *o = a * *o + (1.0 - a) * t);

@@ -163,9 +163,12 @@ impl SynthOptions {
             guide: None,
         };
         match mode {
-            SynthMode::Hybrid => {
-                SynthOptions { guide: Some(DEFAULT_GUIDE), average: DEFAULT_HYBRID_AVERAGE, ..base }
-            }
+            SynthMode::Hybrid => SynthOptions {
+                guide: Some(DEFAULT_GUIDE),
+                average: DEFAULT_HYBRID_AVERAGE,
+                cutoff_hz: Some(DEFAULT_HYBRID_CUTOFF_HZ),
+                ..base
+            },
             SynthMode::Averaged => base,
             SynthMode::Paper => SynthOptions { average: 1, ..base },
         }
@@ -183,7 +186,7 @@ impl SynthOptions {
 
 /// The hybrid synthesis's settings, chosen by `cargo xtask experiment tune` on two validation
 /// folds of the GRID dev data, never the test split (`docs/synthesis.md`): the paper's
-/// lattice's 16 best units per slot, 40 % units and 60 % the target trajectory, coefficients
+/// lattice's 16 best units per slot, 30 % units and 70 % the target trajectory, coefficients
 /// scaled by 1.12, 0.25 of the detail added back, bilabials pulled 70 % of the way to their
 /// closed shape (and [`SAME_QUARTET_COST`] 0.6).
 pub const DEFAULT_GUIDE: crate::guided::GuideOptions = crate::guided::GuideOptions {
@@ -192,7 +195,7 @@ pub const DEFAULT_GUIDE: crate::guided::GuideOptions = crate::guided::GuideOptio
     theta: 1.0,
     join: 0.2,
     average: DEFAULT_HYBRID_AVERAGE,
-    blend: 0.4,
+    blend: 0.3,
     gain: 1.12,
     guided: false,
     detail: 0.25,
@@ -347,8 +350,16 @@ impl<'m> Synthesizer<'m> {
     /// optimal candidates are time-warped onto its timing, filtered, reconstructed into the
     /// full face and given the requested expressions.
     pub fn synthesize(&self, alignment: &Alignment, options: &SynthOptions) -> Result<Synthesis, Error> {
-        let selection = self.select(alignment)?;
-        let coefficients = self.coefficients(alignment, &selection, options)?;
+        // The hybrid's target trajectory does not depend on the selection: both at once.
+        let (selection, target) = match (&options.guide, &self.window) {
+            (Some(_), Some(window)) => {
+                let (selection, target) =
+                    rayon::join(|| self.select(alignment), || self.target(window, alignment, options));
+                (selection?, Some(target?))
+            }
+            _ => (self.select(alignment)?, None),
+        };
+        let coefficients = self.coefficients_with(alignment, &selection, options, target)?;
         let basis = &self.model.face_pca;
         let face = FaceLayout { mean_face: &self.mean_face, region: &self.model.face_region };
         let mut frames = triseme_animation::reconstruct(&coefficients, basis, &face)?;
@@ -377,21 +388,41 @@ impl<'m> Synthesizer<'m> {
         selection: &Selection,
         options: &SynthOptions,
     ) -> Result<Matrix, Error> {
+        self.coefficients_with(alignment, selection, options, None)
+    }
+
+    /// The target predictor's trajectory for `alignment` on the output timeline.
+    fn target(
+        &self,
+        window: &triseme_window::WindowModel,
+        alignment: &Alignment,
+        options: &SynthOptions,
+    ) -> Result<Matrix, Error> {
+        let timeline =
+            triseme_animation::Timeline::covering(alignment.start(), alignment.end(), options.fps)?;
+        let model_fps = self.model.db.utterances().first().map_or(options.fps, |u| u.fps());
+        crate::window::predict(window, model_fps, alignment, timeline.start(), options.fps, timeline.frames())
+    }
+
+    /// [`Synthesizer::coefficients`] with the hybrid's target trajectory already predicted
+    /// (`None`: predicted here when the options need it).
+    fn coefficients_with(
+        &self,
+        alignment: &Alignment,
+        selection: &Selection,
+        options: &SynthOptions,
+        target: Option<Matrix>,
+    ) -> Result<Matrix, Error> {
         let db = &self.model.db;
         let timeline =
             triseme_animation::Timeline::covering(alignment.start(), alignment.end(), options.fps)?;
         let mut guide_target = None;
         let ranked = match (&options.guide, &self.window) {
             (Some(guide), Some(window)) => {
-                let model_fps = db.utterances().first().map_or(options.fps, |u| u.fps());
-                let target = crate::window::predict(
-                    window.as_ref(),
-                    model_fps,
-                    alignment,
-                    timeline.start(),
-                    options.fps,
-                    timeline.frames(),
-                )?;
+                let target = match target {
+                    Some(t) => t,
+                    None => self.target(window.as_ref(), alignment, options)?,
+                };
                 let ranked = if guide.guided {
                     let selector = self.selector()?;
                     crate::guided::ranked_units(
@@ -458,10 +489,20 @@ impl<'m> Synthesizer<'m> {
     ) -> Result<Matrix, Error> {
         let db = &self.model.db;
         let ranks = ranked.iter().map(Vec::len).max().unwrap_or(1).max(1);
+        // Each rank's composition is independent: rendered side by side, summed in rank order
+        // (so the same bits as one after another).
+        use rayon::prelude::*;
+        let rendered: Vec<Result<Matrix, Error>> = (0..ranks)
+            .into_par_iter()
+            .map(|rank| {
+                let units: Vec<Unit> = ranked.iter().map(|r| r[rank % r.len()]).collect();
+                with_composition(db, alignment, &units, |c| Ok(c.render(timeline)?))
+            })
+            .collect();
         let mut sum: Option<Matrix> = None;
-        for rank in 0..ranks {
-            let units: Vec<Unit> = ranked.iter().map(|r| r[rank % r.len()]).collect();
-            let rendered = with_composition(db, alignment, &units, |c| Ok(c.render(timeline)?))?;
+        // The lowest failing rank's error, as one after another would report it.
+        for rendered in rendered {
+            let rendered = rendered?;
             match &mut sum {
                 None => sum = Some(rendered),
                 Some(s) => s.as_mut_slice().iter_mut().zip(rendered.as_slice()).for_each(|(a, b)| *a += b),
@@ -610,9 +651,15 @@ pub const DEFAULT_AVERAGE: usize = 24;
 /// The most units a slot may average (`--average`, `average=` in [`crate::tuning::Overrides`]).
 pub const MAX_AVERAGE: usize = 64;
 
-/// Default low-pass cut-off (Hz), chosen on a validation split of GRID (docs/synthesis.md):
-/// still above the 4–5 Hz syllable rate and the bulk of articulatory motion.
+/// Default low-pass cut-off (Hz) of the averaged and paper syntheses, chosen on a validation
+/// split of GRID (docs/synthesis.md): still above the 4–5 Hz syllable rate and the bulk of
+/// articulatory motion.
 pub const DEFAULT_CUTOFF_HZ: f64 = 8.0;
+
+/// Default low-pass cut-off (Hz) of the hybrid synthesis, chosen by `cargo xtask experiment
+/// tune` (docs/synthesis.md): its target trajectory is smooth already, and the units' faster
+/// motion is what the liveliness bars want kept.
+pub const DEFAULT_HYBRID_CUTOFF_HZ: f64 = 10.0;
 
 /// In the ranking of extra candidates for averaging, θ counts this many times more than φ:
 /// averaging wants many good instances of the target triphone, so substitutes only fill in

@@ -8,7 +8,7 @@
 //! | `gain` | hybrid only: scale of the coefficients around the mean face | idem |
 //! | `detail` | hybrid only: share of the 5-frame detail added back | idem |
 //! | `closure` | hybrid only: pull of P/B/M towards their closed shape (0–1) | idem |
-//! | `cutoff` | low-pass cut-off in Hz | [`crate::synth::DEFAULT_CUTOFF_HZ`] |
+//! | `cutoff` | low-pass cut-off in Hz | [`crate::synth::DEFAULT_HYBRID_CUTOFF_HZ`] (hybrid), [`crate::synth::DEFAULT_CUTOFF_HZ`] |
 //! | `same-quartet` | substitution cost of another phoneme with the same quartet | [`crate::synth::SAME_QUARTET_COST`] |
 //!
 //! Unknown keys, repeated keys and values out of range are errors that name the key.

@@ -408,6 +408,28 @@ fn corpora_the_build_cannot_use() {
     check("config-unknown-key", format!("{} … {}", lines[0], lines[lines.len() - 1]), d);
 }
 
+#[test]
+fn further_target_windows_are_checked_and_kept_in_the_config_text() {
+    let mixed = BuildConfig::parse("[target]\nextra_input_frames = [15, 31]\n", "mixed.toml").unwrap();
+    assert_eq!(mixed.target.extra_input_frames, vec![15, 31]);
+    mixed.validate("mixed.toml").unwrap();
+    assert!(mixed.to_toml().contains("extra_input_frames = [15, 31]"), "{}", mixed.to_toml());
+    // Empty is left out of the text (a one-window model's bundle keeps the bytes it had).
+    let mut one = BuildConfig::default();
+    one.target.extra_input_frames.clear();
+    assert!(!one.to_toml().contains("extra_input_frames"), "{}", one.to_toml());
+    for (text, bad) in [("[14]", "14"), ("[0]", "0"), ("[15, 103]", "103")] {
+        let e = BuildConfig::parse(&format!("[target]\nextra_input_frames = {text}\n"), "w.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("target.extra_input_frames") && e.contains(bad) && e.contains("odd"), "{e}");
+    }
+    let e = BuildConfig::parse("[target]\nextra_input_frames = [1, 3, 5, 7, 9]\n", "w.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("at most 4"), "{e}");
+}
+
 /// Records the build's notes.
 #[derive(Default)]
 struct Notes(std::sync::Mutex<Vec<String>>);
