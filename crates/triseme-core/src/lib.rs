@@ -21,7 +21,8 @@ pub use matrix::{LandmarkSeq, Matrix, ShapeError};
 pub use phoneme::{Phoneme, PhonemeClass, PhonemeError, SILENCE_LABELS};
 pub use quartet::{Quartet, QuartetError};
 pub use traits::{
-    Aligner, Animation, AudioClip, ConcatenationCost, Embedded, Embedding, Exporter, JoinPoint, LinearBasis,
-    Pose, Registered, Registration, StageError, SubstitutionRule, VisemeCoder,
+    Aligner, Animation, AudioClip, ConcatenationCost, Embedded, Embedding, Exporter, FitBasis, JoinPoint,
+    LatticeNode, LinearBasis, Pose, Registered, Registration, StageError, SubstitutionRule, UnitSelector,
+    VisemeCoder,
 };
 pub use viseme::{Triphone, VisemeTable};

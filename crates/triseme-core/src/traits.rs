@@ -90,6 +90,17 @@ pub trait LinearBasis {
     }
 }
 
+/// Fits a [`LinearBasis`] to sample shape vectors (PCA is one such fitter).
+pub trait FitBasis {
+    /// The fitted basis.
+    type Basis: LinearBasis;
+    /// This fitter's error type.
+    type Error: StageError;
+    /// Fits a basis of at most `components` coefficients to `samples` (one shape vector per
+    /// row).
+    fn fit(&self, samples: &Matrix, components: usize) -> Result<Self::Basis, Self::Error>;
+}
+
 /// A fitted embedding: coordinates of its training points, and a map for new points.
 pub trait Embedded {
     /// This embedding's error type for placing a point (wrong length, non-finite values).
@@ -168,6 +179,30 @@ pub trait ConcatenationCost {
     fn range(&self) -> Option<f64> {
         None
     }
+}
+
+/// One candidate of a lattice slot, as a [`UnitSelector`] sees it: its substitution cost θ and
+/// where it joins its neighbours.
+#[derive(Debug, Clone, Copy)]
+pub struct LatticeNode<'a> {
+    /// Substitution cost θ.
+    pub theta: f64,
+    /// Where the candidate joins its neighbours.
+    pub join: JoinPoint<'a>,
+}
+
+/// Chooses one candidate per slot of a lattice (paper §6: the shortest path under
+/// `Σ θ + Σ φ`; a selector may search differently, e.g. greedily or under a beam).
+pub trait UnitSelector {
+    /// This selector's error type.
+    type Error: StageError;
+    /// One index into each slot of `slots` (every slot has at least one candidate, sorted by
+    /// θ); `cost` is the concatenation cost φ between consecutive slots' choices.
+    fn select(
+        &self,
+        slots: &[Vec<LatticeNode<'_>>],
+        cost: &dyn ConcatenationCost,
+    ) -> Result<Vec<usize>, Self::Error>;
 }
 
 /// A synthesised animation.

@@ -59,21 +59,16 @@
 use std::num::NonZeroUsize;
 
 use serde::{Deserialize, Serialize};
-use triseme_core::{ConcatenationCost, JoinPoint};
+use triseme_core::ConcatenationCost;
 
 #[cfg(doc)]
 use crate::NegativeCosine;
 use crate::SelectionError;
 use crate::concat::{clamp_cos, dot};
 
-/// One node of the lattice: a candidate's substitution cost and its join point.
-#[derive(Debug, Clone, Copy)]
-pub struct Node<'a> {
-    /// Substitution cost θ.
-    pub theta: f64,
-    /// Where the candidate joins its neighbours.
-    pub join: JoinPoint<'a>,
-}
+/// One node of the lattice: a candidate's substitution cost and its join point (the core's
+/// [`triseme_core::LatticeNode`], which a custom [`triseme_core::UnitSelector`] searches too).
+pub use triseme_core::LatticeNode as Node;
 
 /// How the lattice is searched.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
