@@ -208,6 +208,29 @@ pub enum SelectionError {
         /// The slot where the violation was noticed.
         slot: usize,
     },
+    /// A custom unit selector failed.
+    #[error("unit selector: {message}")]
+    UnitSelector {
+        /// Its error message.
+        message: String,
+    },
+    /// A custom unit selector's choice does not fit the lattice (one index per slot, each
+    /// below its slot's candidate count).
+    #[error(
+        "unit selector chose {choice} in slot {slot}, which has {candidates} candidates (of {slots} slots, {chosen} choices)"
+    )]
+    InvalidChoice {
+        /// The first slot whose choice is wrong (or the first missing/extra one).
+        slot: usize,
+        /// The chosen index (`usize::MAX`: none).
+        choice: usize,
+        /// Candidates in that slot (0 beyond the last slot).
+        candidates: usize,
+        /// Slots in the lattice.
+        slots: usize,
+        /// Choices returned.
+        chosen: usize,
+    },
     /// A path cost overflowed to infinity.
     #[error("path cost overflows at slot {slot} ({value})")]
     CostOverflow {

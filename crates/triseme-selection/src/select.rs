@@ -3,7 +3,7 @@
 use std::borrow::Cow;
 
 use serde::{Deserialize, Serialize};
-use triseme_core::{Alignment, ConcatenationCost, Phoneme, SubstitutionRule, Triphone};
+use triseme_core::{Alignment, ConcatenationCost, Phoneme, SubstitutionRule, Triphone, UnitSelector};
 
 use crate::candidates::candidates_within;
 use crate::lattice::{Node, SearchOptions, SearchStats, shortest_path, shortest_path_negative_cosine};
@@ -171,6 +171,73 @@ impl<'a> Selector<'a> {
             })
             .collect();
         Ok(Selection { slots, phi: path.phi, total: path.total, stats: path.stats })
+    }
+
+    /// [`Selector::select`] with another search: `unit_selector` picks one candidate per slot of
+    /// the full candidate lists ([`Selector::candidates`]: no θ window, since a search other
+    /// than the exact one may want any candidate), and the selection's φ and total are
+    /// evaluated under this selector's cost, accumulated slot by slot as in the lattice search
+    /// (`D₀ = θ₀`, `Dᵢ = (Dᵢ₋₁ + φ) + θᵢ`). [`Selection::stats`] stay zero (the search is not
+    /// ours to count).
+    ///
+    /// Errors: the unit selector's own (as [`SelectionError::UnitSelector`]), a choice that does
+    /// not fit the lattice ([`SelectionError::InvalidChoice`]), a non-finite φ or total.
+    pub fn select_with<U: UnitSelector + ?Sized>(
+        &self,
+        targets: &[Triphone],
+        unit_selector: &U,
+    ) -> Result<Selection, SelectionError> {
+        let lists: Vec<Vec<Candidate>> =
+            targets.iter().map(|t| self.candidates(t)).collect::<Result<_, _>>()?;
+        let slots: Vec<Vec<Node<'_>>> = lists.iter().map(|list| self.nodes(list)).collect();
+        crate::lattice::validate(&slots)?;
+        let default_cost = crate::NegativeCosine;
+        let cost: &dyn ConcatenationCost = self.cost.unwrap_or(&default_cost);
+        let choice = unit_selector
+            .select(&slots, cost)
+            .map_err(|e| SelectionError::UnitSelector { message: e.to_string() })?;
+        let invalid = |slot: usize| SelectionError::InvalidChoice {
+            slot,
+            choice: choice.get(slot).copied().unwrap_or(usize::MAX),
+            candidates: slots.get(slot).map_or(0, Vec::len),
+            slots: slots.len(),
+            chosen: choice.len(),
+        };
+        if choice.len() != slots.len() {
+            return Err(invalid(choice.len().min(slots.len())));
+        }
+        if let Some(slot) = (0..slots.len()).find(|&i| choice[i] >= slots[i].len()) {
+            return Err(invalid(slot));
+        }
+        let mut phi = Vec::with_capacity(slots.len().saturating_sub(1));
+        let mut total = 0.0;
+        for (i, &j) in choice.iter().enumerate() {
+            if i > 0 {
+                let from = choice[i - 1];
+                let value = cost.cost(slots[i - 1][from].join, slots[i][j].join);
+                if !value.is_finite() {
+                    return Err(SelectionError::NonFiniteConcatenation { slot: i - 1, from, to: j, value });
+                }
+                phi.push(value);
+                total += value;
+            }
+            total += slots[i][j].theta;
+            if !total.is_finite() {
+                return Err(SelectionError::CostOverflow { slot: i, value: total });
+            }
+        }
+        let slots = targets
+            .iter()
+            .zip(&lists)
+            .zip(&choice)
+            .map(|((&target, list), &index)| SelectedSlot {
+                target,
+                candidate: list[index],
+                index,
+                listed: list.len(),
+            })
+            .collect();
+        Ok(Selection { slots, phi, total, stats: SearchStats::default() })
     }
 
     /// [`Selector::select`] for the target triphones of an alignment's phones

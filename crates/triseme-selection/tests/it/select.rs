@@ -170,3 +170,58 @@ fn a_foreign_table_and_bad_options_are_refused() {
     let e = Selector::new(&db, &ExactOnly).unwrap().with_options(bad).unwrap_err();
     assert!(matches!(e, SelectionError::InvalidParameter { name: "neutral_theta", .. }), "{e}");
 }
+
+/// A unit selector that runs the exact search itself (so `select_with` must reproduce
+/// `select`), or returns a fixed choice.
+enum Chooser {
+    Exact,
+    Fixed(Vec<usize>),
+    Fails,
+}
+
+impl triseme_core::UnitSelector for Chooser {
+    type Error = SelectionError;
+
+    fn select(
+        &self,
+        slots: &[Vec<triseme_core::LatticeNode<'_>>],
+        cost: &dyn ConcatenationCost,
+    ) -> Result<Vec<usize>, SelectionError> {
+        match self {
+            Chooser::Exact => {
+                let options = SearchOptions { prune: false, max_candidates: None };
+                Ok(triseme_selection::shortest_path(slots, cost, &options)?.choice)
+            }
+            Chooser::Fixed(choice) => Ok(choice.clone()),
+            Chooser::Fails => Err(SelectionError::EmptySlot { slot: 7 }),
+        }
+    }
+}
+
+#[test]
+fn a_custom_unit_selector_is_scored_like_the_exact_search_and_its_bad_choices_are_refused() {
+    let db = random_db(31, 80, &alphabet(), 4);
+    let t = targets(&["sil", "B", "AA", "T", "S", "IY", "N", "sil"]);
+    let sel = Selector::new(&db, &SameClass).unwrap();
+    let exact = sel.select(&t).unwrap();
+    let custom = sel.select_with(&t, &Chooser::Exact).unwrap();
+    let units =
+        |s: &triseme_selection::Selection| s.slots.iter().map(|x| x.candidate.unit).collect::<Vec<_>>();
+    assert_eq!(units(&custom), units(&exact));
+    assert_eq!(custom.phi, exact.phi);
+    assert!((custom.total - exact.total).abs() <= 1e-9 * exact.total.abs().max(1.0));
+    // Always the first candidate: never cheaper than the optimum, scored as θ + φ.
+    let first = sel.select_with(&t, &Chooser::Fixed(vec![0; t.len()])).unwrap();
+    let theta: f64 = first.slots.iter().map(|x| x.candidate.theta).sum();
+    assert!((first.total - theta - first.phi.iter().sum::<f64>()).abs() < 1e-9);
+    assert!(first.total >= exact.total - 1e-9);
+    // Too few choices, an index beyond its slot, the selector's own error.
+    let e = sel.select_with(&t, &Chooser::Fixed(vec![0; 3])).unwrap_err();
+    assert!(matches!(e, SelectionError::InvalidChoice { slot: 3, chosen: 3, .. }), "{e}");
+    let mut beyond = vec![0; t.len()];
+    beyond[2] = usize::MAX - 1;
+    let e = sel.select_with(&t, &Chooser::Fixed(beyond)).unwrap_err();
+    assert!(matches!(e, SelectionError::InvalidChoice { slot: 2, .. }), "{e}");
+    let e = sel.select_with(&t, &Chooser::Fails).unwrap_err().to_string();
+    assert!(e.contains("unit selector") && e.contains("slot 7"), "{e}");
+}
