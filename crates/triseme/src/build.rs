@@ -288,15 +288,30 @@ fn register(ctx: &mut Ctx<'_>) -> Result<RegisteredCorpus, Error> {
     };
     let registrar =
         Registrar::fit_named(reg_config, corpus.utterances.iter().map(|u| (u.name.clone(), &u.landmarks)))?;
-    let registered: Vec<Registered> = corpus
-        .utterances
-        .par_iter()
-        .map(|u| {
-            let r = registrar.register_named(&u.name, &u.landmarks);
-            progress.advance(1);
-            r
-        })
-        .collect::<Result<_, _>>()?;
+    let registered: Vec<Registered> = match &ctx.stages.registration {
+        None => corpus
+            .utterances
+            .par_iter()
+            .map(|u| {
+                let r = registrar.register_named(&u.name, &u.landmarks);
+                progress.advance(1);
+                r
+            })
+            .collect::<Result<_, _>>()?,
+        Some((name, custom)) => corpus
+            .utterances
+            .par_iter()
+            .map(|u| {
+                let r = custom.register_frames(&u.landmarks).map_err(|message| Error::Stage {
+                    stage: "registration",
+                    name: name.clone(),
+                    message: format!("{}: {message}", u.npy_path.display()),
+                });
+                progress.advance(1);
+                r
+            })
+            .collect::<Result<_, _>>()?,
+    };
     let report = &mut ctx.report;
     report.filled_frames = registered.iter().map(|r| r.filled.len()).sum();
     report.unfilled_frames = registered.iter().map(|r| r.unfilled.len()).sum();
@@ -346,8 +361,18 @@ fn face_model(ctx: &mut Ctx<'_>, reg: &RegisteredCorpus) -> Result<FaceModel, Er
     let k = config.pca.components;
     let every =
         if config.pca.subsample > 0 { config.pca.subsample } else { (valid_count / (10 * k)).clamp(1, 100) };
-    let pca = Pca::fit(&PcaParams { components: k, every }, reg.valid_frames().map(|f| gather(f, &region)))
-        .map_err(|error| Error::Pca { stage: "face PCA", error })?;
+    let pca = match &ctx.stages.face_basis {
+        None => Pca::fit(&PcaParams { components: k, every }, reg.valid_frames().map(|f| gather(f, &region)))
+            .map_err(|error| Error::Pca { stage: "face PCA", error })?,
+        Some((name, fitter)) => {
+            let rows: Vec<Vec<f64>> = reg.valid_frames().step_by(every).map(|f| gather(f, &region)).collect();
+            fitter.fit_stored(&Matrix::from_rows(&rows), k).map_err(|message| Error::Stage {
+                stage: "face basis",
+                name: name.clone(),
+                message,
+            })?
+        }
+    };
     ctx.report.face_subsample = (every, pca.samples());
     ctx.report.face_components = pca.components();
     ctx.report.face_explained = pca.explained_variance_ratio().iter().sum();
@@ -373,11 +398,21 @@ fn lip_model(ctx: &mut Ctx<'_>, reg: &RegisteredCorpus) -> Result<LipModel, Erro
     ctx.progress.stage("lip PCA", None);
     let config = ctx.config;
     let region = resolve_set(&config.regions.lips, ctx.corpus.points)?;
-    let pca = Pca::fit(
-        &PcaParams { components: config.pca.lip_components, every: 1 },
-        reg.usable_frames().map(|f| gather(f, &region)),
-    )
-    .map_err(|error| Error::Pca { stage: "lip PCA", error })?;
+    let k = config.pca.lip_components;
+    let pca = match &ctx.stages.lip_basis {
+        None => {
+            Pca::fit(&PcaParams { components: k, every: 1 }, reg.usable_frames().map(|f| gather(f, &region)))
+                .map_err(|error| Error::Pca { stage: "lip PCA", error })?
+        }
+        Some((name, fitter)) => {
+            let rows: Vec<Vec<f64>> = reg.usable_frames().map(|f| gather(f, &region)).collect();
+            fitter.fit_stored(&Matrix::from_rows(&rows), k).map_err(|message| Error::Stage {
+                stage: "lip basis",
+                name: name.clone(),
+                message,
+            })?
+        }
+    };
     ctx.report.lip_explained = pca.explained_variance_ratio().iter().sum();
     let vectors = pca
         .project_all(reg.usable_frames().map(|f| gather(f, &region)))

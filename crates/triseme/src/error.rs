@@ -23,10 +23,11 @@ pub enum Error {
     /// A file could not be read or written.
     #[error(transparent)]
     Format(#[from] triseme_formats::FormatError),
-    /// A custom stage swapped in through [`crate::Builder`] failed.
+    /// A custom stage swapped in through [`crate::Builder`] or [`crate::Synthesizer`] failed.
     #[error("{stage} ({name}): {message}")]
     Stage {
-        /// Which stage (`embedding`, `viseme coder`).
+        /// Which stage (`registration`, `face basis`, `lip basis`, `embedding`, `viseme coder`,
+        /// `unit selector`).
         stage: &'static str,
         /// The name it was given.
         name: String,

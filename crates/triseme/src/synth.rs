@@ -7,8 +7,10 @@ use serde::{Deserialize, Serialize};
 use triseme_animation::{
     Composition, Expression, ExpressionUse, FaceLayout, LowPass, PhoneChoice, Track, TriphoneSource,
 };
-use triseme_core::{Alignment, Animation, ConcatenationCost, Matrix, Phoneme, SubstitutionRule};
-use triseme_selection::{CostTable, Selection, Selector, Unit};
+use triseme_core::{
+    Alignment, Animation, ConcatenationCost, Matrix, Phoneme, SubstitutionRule, UnitSelector,
+};
+use triseme_selection::{CostTable, Selection, SelectionError, Selector, Unit};
 use triseme_substitution::{AnyRule, ExactMatchRule, PcaDistanceRule, QuartetRule, VisemeClassRule};
 
 use crate::{Error, Model};
@@ -223,6 +225,7 @@ pub struct Synthesizer<'m> {
     rule: Box<dyn SubstitutionRule + Send + Sync + 'm>,
     rule_name: String,
     cost: Option<Box<dyn ConcatenationCost + Send + Sync + 'm>>,
+    unit_selector: Option<(String, crate::builder::BoxedSelector<'m>)>,
     table: CostTable,
     mean_face: Vec<f32>,
     window: Option<std::borrow::Cow<'m, triseme_window::WindowModel>>,
@@ -234,6 +237,7 @@ impl std::fmt::Debug for Synthesizer<'_> {
         f.debug_struct("Synthesizer")
             .field("rule", &self.rule_name)
             .field("custom_cost", &self.cost.is_some())
+            .field("unit_selector", &self.unit_selector.as_ref().map(|(n, _)| n))
             .finish_non_exhaustive()
     }
 }
@@ -291,6 +295,7 @@ impl<'m> Synthesizer<'m> {
             rule: Box::new(rule),
             rule_name: name.to_owned(),
             cost: None,
+            unit_selector: None,
             table,
             mean_face,
             window,
@@ -303,6 +308,23 @@ impl<'m> Synthesizer<'m> {
     /// cost's [`ConcatenationCost::range`] when it has one, and scores every candidate otherwise.
     pub fn with_cost<C: ConcatenationCost + Send + Sync + 'm>(mut self, cost: C) -> Synthesizer<'m> {
         self.cost = Some(Box::new(cost));
+        self
+    }
+
+    /// The same synthesizer with another unit selector (by default the exact shortest path):
+    /// `unit_selector` picks one candidate per slot of the full candidate lists under this
+    /// synthesizer's rule and cost ([`triseme_selection::Selector::select_with`]); `name`
+    /// names it in errors and `Debug`; its failure, or a choice that does not fit the lattice,
+    /// is an [`Error::Stage`] naming it. Its path is what [`Synthesizer::select`] returns and
+    /// what averaged, paper and (unguided) hybrid synthesis warp; guided hybrid synthesis
+    /// ([`crate::guided::GuideOptions::guided`]) ranks units by its own search, and the
+    /// stream's fixed-lag search ([`crate::stream`]) stays exact.
+    pub fn with_selector<U: UnitSelector + Send + Sync + 'm>(
+        mut self,
+        name: &str,
+        unit_selector: U,
+    ) -> Synthesizer<'m> {
+        self.unit_selector = Some((name.to_owned(), crate::builder::boxed_selector(unit_selector)));
         self
     }
 
@@ -338,9 +360,25 @@ impl<'m> Synthesizer<'m> {
         &*self.rule
     }
 
-    /// The optimal selection (the paper's shortest path) for `alignment`.
+    /// The optimal selection (the paper's shortest path) for `alignment`, or the custom unit
+    /// selector's ([`Synthesizer::with_selector`]).
     pub fn select(&self, alignment: &Alignment) -> Result<Selection, Error> {
-        Ok(self.selector()?.select_alignment(alignment)?)
+        let selector = self.selector()?;
+        match &self.unit_selector {
+            None => Ok(selector.select_alignment(alignment)?),
+            Some((name, custom)) => {
+                let phones: Vec<Phoneme> = alignment.segments().iter().map(|s| s.phoneme).collect();
+                let targets = triseme_core::Triphone::sequence(&phones);
+                let stage = |message| Error::Stage { stage: "unit selector", name: name.clone(), message };
+                // The custom selector's own failure, or a choice of it that does not fit the
+                // lattice, is named as its; any other error is the selection's.
+                selector.select_with(&targets, &**custom).map_err(|e| match e {
+                    SelectionError::UnitSelector { message } => stage(message),
+                    e @ SelectionError::InvalidChoice { .. } => stage(e.to_string()),
+                    e => e.into(),
+                })
+            }
+        }
     }
 
     /// Synthesises `alignment`: its phones become target triphones (SIL beyond the ends), the
