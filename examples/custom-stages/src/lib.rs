@@ -3,6 +3,10 @@
 //! "How to swap a stage", and the tests, which build and synthesise the bundled GRID fixture
 //! with each stage swapped.
 //!
+//! - [`CentroidRegistration`]: translation only (the stable landmarks' centroid to the origin),
+//!   in place of the similarity registrar (`triseme::Builder::registration`);
+//! - [`KeyShapes`]: a linear basis of the most extreme sample shapes (pivoted Gram–Schmidt), in
+//!   place of PCA (`triseme::Builder::face_basis`, `lip_basis`);
 //! - [`PcaEmbedding`]: PCA in place of LLE (`triseme::Builder::embedding`);
 //! - [`RangeCoder`]: quartets from each phoneme's mean position in the embedding, in place of
 //!   the star coder (`triseme::Builder::viseme_coder`);
@@ -10,14 +14,17 @@
 //!   silence) at a flat cost (`triseme::Synthesizer::with_rule`);
 //! - [`PositionJump`]: the concatenation cost as the distance between the two join positions, in
 //!   place of −cos α (`triseme::Synthesizer::with_cost`);
+//! - [`Greedy`]: a unit selector that takes each slot's best candidate given the previous choice,
+//!   in place of the exact shortest path (`triseme::Synthesizer::with_selector`);
 //! - [`MouthCsv`]: an exporter of one line per frame (`triseme::export::write_with`).
 
 use std::collections::BTreeMap;
 use std::io::Write;
 
 use triseme_core::{
-    Animation, ConcatenationCost, Embedded, Embedding, Exporter, JoinPoint, Matrix, Phoneme, Quartet,
-    SubstitutionRule, VisemeCoder, VisemeTable,
+    Animation, ConcatenationCost, Embedded, Embedding, Exporter, FitBasis, JoinPoint, LandmarkSeq,
+    LatticeNode, LinearBasis, Matrix, Phoneme, Pose, Quartet, Registered, Registration, SubstitutionRule,
+    UnitSelector, VisemeCoder, VisemeTable,
 };
 
 /// Why one of this package's stages failed.
@@ -31,6 +38,164 @@ impl std::fmt::Display for StageError {
 }
 
 impl std::error::Error for StageError {}
+
+/// Registration by translation alone: every frame (scaled by `scale` into the model's
+/// pixel-like frame) is shifted so that the centroid of its `stable` landmarks is the origin; no
+/// rotation, no scaling. A frame with a non-finite coordinate is missing and is filled with the
+/// nearest valid frame (the earlier one on a tie).
+#[derive(Debug, Clone)]
+pub struct CentroidRegistration {
+    /// The landmarks whose centroid is moved to the origin.
+    pub stable: Vec<usize>,
+    /// Multiplies each coordinate first (the corpus's `coordinate_scale`).
+    pub scale: [f64; 3],
+}
+
+impl Registration for CentroidRegistration {
+    type Error = StageError;
+
+    fn register(&self, seq: &LandmarkSeq) -> Result<Registered, StageError> {
+        let (n, p) = (seq.frames(), seq.points());
+        if let Some(&i) = self.stable.iter().find(|&&i| i >= p) {
+            return Err(StageError(format!("stable landmark {i} is beyond the {p} points")));
+        }
+        if self.stable.is_empty() {
+            return Err(StageError("no stable landmarks".into()));
+        }
+        let mut data = vec![f32::NAN; n * 3 * p];
+        let mut poses = vec![None; n];
+        for t in 0..n {
+            let frame = seq.frame(t);
+            if frame.iter().any(|v| !v.is_finite()) {
+                continue;
+            }
+            let mut centre = [0.0f64; 3];
+            for &i in &self.stable {
+                for k in 0..3 {
+                    centre[k] += self.scale[k] * f64::from(frame[3 * i + k]) / self.stable.len() as f64;
+                }
+            }
+            for (out, v) in
+                data[t * 3 * p..(t + 1) * 3 * p].iter_mut().zip(frame).enumerate().map(|(j, (o, v))| {
+                    let k = j % 3;
+                    (o, self.scale[k] * f64::from(*v) - centre[k])
+                })
+            {
+                *out = v as f32;
+            }
+            // The pose of the scaled frame, as the default registrar's: a pure translation.
+            let mut pose = Pose::IDENTITY;
+            pose.translation = [-centre[0], -centre[1], -centre[2]];
+            poses[t] = Some(pose);
+        }
+        let valid: Vec<usize> = (0..n).filter(|&t| poses[t].is_some()).collect();
+        if valid.is_empty() {
+            return Err(StageError(format!("none of the {n} frames is complete")));
+        }
+        let mut filled = Vec::new();
+        for t in (0..n).filter(|&t| poses[t].is_none()) {
+            let nearest = valid
+                .iter()
+                .copied()
+                .min_by_key(|&v| (v.abs_diff(t), v))
+                .ok_or_else(|| StageError("no valid frame".into()))?;
+            data.copy_within(nearest * 3 * p..(nearest + 1) * 3 * p, t * 3 * p);
+            filled.push(t);
+        }
+        let frames = LandmarkSeq::new(n, p, data).map_err(|e| StageError(e.to_string()))?;
+        Ok(Registered { frames, poses, filled, unfilled: Vec::new(), outliers: Vec::new() })
+    }
+}
+
+/// A linear basis of key shapes: the sample farthest from the mean, then repeatedly the sample
+/// farthest from the span found so far (pivoted Gram–Schmidt; ties to the first sample), each
+/// orthonormalised against the earlier ones. Spans the most extreme shapes, not the directions
+/// of largest variance, so it explains less variance than PCA with as many components.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct KeyShapes;
+
+/// A fitted [`KeyShapes`] basis: `x ≈ mean + Σ cᵢ·axisᵢ`, orthonormal axes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KeyShapeBasis {
+    mean: Vec<f64>,
+    axes: Vec<Vec<f64>>,
+}
+
+impl KeyShapeBasis {
+    /// The orthonormal axes, in the order they were found.
+    pub fn axes(&self) -> &[Vec<f64>] {
+        &self.axes
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(a, b)| a * b).sum()
+}
+
+impl FitBasis for KeyShapes {
+    type Basis = KeyShapeBasis;
+    type Error = StageError;
+
+    fn fit(&self, samples: &Matrix, components: usize) -> Result<KeyShapeBasis, StageError> {
+        let (n, d) = (samples.rows(), samples.cols());
+        if n < 2 || d == 0 || components == 0 {
+            return Err(StageError(format!(
+                "{components} key shapes of {n} samples of {d} values: need ≥ 2 samples and ≥ 1 shape"
+            )));
+        }
+        let mut mean = vec![0.0; d];
+        for r in samples.iter_rows() {
+            mean.iter_mut().zip(r).for_each(|(m, v)| *m += v / n as f64);
+        }
+        let mut residuals: Vec<Vec<f64>> =
+            samples.iter_rows().map(|r| r.iter().zip(&mean).map(|(x, m)| x - m).collect()).collect();
+        let mut axes: Vec<Vec<f64>> = Vec::new();
+        while axes.len() < components.min(d) {
+            let (best, norm) = residuals
+                .iter()
+                .map(|r| dot(r, r).sqrt())
+                .enumerate()
+                .fold((0, 0.0f64), |(bi, bn), (i, v)| if v > bn { (i, v) } else { (bi, bn) });
+            if norm <= 1e-9 {
+                break;
+            }
+            let axis: Vec<f64> = residuals[best].iter().map(|v| v / norm).collect();
+            for r in &mut residuals {
+                let c = dot(r, &axis);
+                r.iter_mut().zip(&axis).for_each(|(v, a)| *v -= c * a);
+            }
+            axes.push(axis);
+        }
+        Ok(KeyShapeBasis { mean, axes })
+    }
+}
+
+impl LinearBasis for KeyShapeBasis {
+    type Error = StageError;
+
+    fn project(&self, x: &[f64]) -> Result<Vec<f64>, StageError> {
+        if x.len() != self.mean.len() {
+            return Err(StageError(format!("a shape of {} values, got {}", self.mean.len(), x.len())));
+        }
+        let centred: Vec<f64> = x.iter().zip(&self.mean).map(|(x, m)| x - m).collect();
+        Ok(self.axes.iter().map(|a| dot(a, &centred)).collect())
+    }
+
+    fn reconstruct(&self, coefficients: &[f64]) -> Result<Vec<f64>, StageError> {
+        if coefficients.len() != self.axes.len() {
+            return Err(StageError(format!("{} coefficients, got {}", self.axes.len(), coefficients.len())));
+        }
+        let mut out = self.mean.clone();
+        for (c, a) in coefficients.iter().zip(&self.axes) {
+            out.iter_mut().zip(a).for_each(|(o, a)| *o += c * a);
+        }
+        Ok(out)
+    }
+
+    fn dims(&self) -> Option<(usize, usize)> {
+        Some((self.axes.len(), self.mean.len()))
+    }
+}
 
 /// PCA as an embedding: the `dim` directions of largest variance of the training points
 /// (eigenvectors of their covariance by cyclic Jacobi rotations, sign-normalised so the largest
@@ -255,6 +420,36 @@ pub struct PositionJump {
 impl ConcatenationCost for PositionJump {
     fn cost(&self, from: JoinPoint<'_>, to: JoinPoint<'_>) -> f64 {
         self.scale * from.position.iter().zip(to.position).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt()
+    }
+}
+
+/// A greedy unit selector: slot 0's lowest-θ candidate, then in each slot the candidate with
+/// the least θ + φ from the previous choice (ties to the lower index). Linear in the lattice's
+/// size, and no better than the exact shortest path.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Greedy;
+
+impl UnitSelector for Greedy {
+    type Error = StageError;
+
+    fn select(
+        &self,
+        slots: &[Vec<LatticeNode<'_>>],
+        cost: &dyn ConcatenationCost,
+    ) -> Result<Vec<usize>, StageError> {
+        let mut choice: Vec<usize> = Vec::with_capacity(slots.len());
+        for (s, nodes) in slots.iter().enumerate() {
+            let local = |j: usize| match choice.last() {
+                None => nodes[j].theta,
+                Some(&p) => nodes[j].theta + cost.cost(slots[s - 1][p].join, nodes[j].join),
+            };
+            let best = (0..nodes.len())
+                .map(|j| (local(j), j))
+                .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
+                .ok_or_else(|| StageError(format!("slot {s} has no candidates")))?;
+            choice.push(best.1);
+        }
+        Ok(choice)
     }
 }
 
