@@ -156,7 +156,10 @@ fn store_basis<B: LinearBasis>(basis: &B, samples: &Matrix, components: usize) -
     for x in samples.iter_rows().take(8) {
         let ours = basis.project(x).map_err(|e| e.to_string())?;
         if ours.len() != k {
-            return Err(format!("project gave {} coefficients for one sample and {k} for another", ours.len()));
+            return Err(format!(
+                "project gave {} coefficients for one sample and {k} for another",
+                ours.len()
+            ));
         }
         let centred: Vec<f64> = x.iter().zip(&mean).map(|(x, m)| x - m).collect();
         let scale = 1.0 + dot(&centred, &centred).sqrt();
