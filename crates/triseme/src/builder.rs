@@ -354,21 +354,63 @@ mod tests {
     }
 
     fn samples() -> Matrix {
-        Matrix::from_rows(&[[1.0, 2.0, 1.0, 1.0], [3.0, 1.0, 1.0, 1.0], [1.0, 1.0, 0.0, 1.0]])
+        Matrix::from_rows(&[[1.0, 3.0, 1.0, 1.0], [2.0, 1.0, 1.0, 1.0], [1.0, 1.0, 0.0, 1.0]])
     }
 
     #[test]
     fn a_basis_is_stored_by_variance_and_a_skewed_one_is_refused() {
         let pca = store_basis(&Axes { k: 2, scale: 1.0, project_scale: 1.0 }, &samples(), 2).unwrap();
         assert_eq!(pca.mean(), &[1.0; 4]);
-        // Variance about the mean 1 is larger along the first axis than the second: kept first.
-        assert_eq!(pca.component(0), &[1.0, 0.0, 0.0, 0.0]);
-        assert!(pca.explained_variance()[0] >= pca.explained_variance()[1]);
+        // About the mean 1 the samples vary more along the second axis (4) than the first (1):
+        // the second is stored first.
+        assert_eq!(pca.component(0), &[0.0, 1.0, 0.0, 0.0]);
+        assert_eq!(pca.component(1), &[1.0, 0.0, 0.0, 0.0]);
+        assert_eq!(pca.explained_variance(), &[2.0, 0.5]);
+        assert_eq!(pca.total_variance(), 3.0);
         let e = store_basis(&Axes { k: 2, scale: 2.0, project_scale: 0.5 }, &samples(), 2).unwrap_err();
         assert!(e.contains("orthonormal"), "{e}");
         let e = store_basis(&Axes { k: 2, scale: 1.0, project_scale: 2.0 }, &samples(), 2).unwrap_err();
         assert!(e.contains("inverse of reconstruct"), "{e}");
         let e = store_basis(&Axes { k: 3, scale: 1.0, project_scale: 1.0 }, &samples(), 2).unwrap_err();
         assert!(e.contains("3 coefficients"), "{e}");
+    }
+
+    /// Returns a fixed registration, whatever the sequence.
+    struct Fixed(Registered);
+
+    impl Registration for Fixed {
+        type Error = std::io::Error;
+
+        fn register(&self, _: &LandmarkSeq) -> Result<Registered, std::io::Error> {
+            Ok(self.0.clone())
+        }
+    }
+
+    #[test]
+    fn a_registration_of_the_wrong_shape_or_with_unlisted_gaps_is_refused() {
+        let seq = LandmarkSeq::new(3, 2, vec![0.5; 18]).unwrap();
+        let ok = Registered {
+            frames: seq.clone(),
+            poses: vec![Some(triseme_core::Pose::IDENTITY); 3],
+            filled: Vec::new(),
+            unfilled: Vec::new(),
+            outliers: Vec::new(),
+        };
+        assert_eq!(Fixed(ok.clone()).register_frames(&seq).unwrap(), ok);
+        let refused = |r: Registered| Fixed(r).register_frames(&seq).unwrap_err();
+        let short = Registered { frames: LandmarkSeq::new(2, 2, vec![0.5; 12]).unwrap(), ..ok.clone() };
+        assert!(refused(short).contains("2 frames of 2 points for 3 frames"));
+        let poses = Registered { poses: vec![None; 2], ..ok.clone() };
+        assert!(refused(poses).contains("2 poses for 3 frames"));
+        let beyond = Registered { filled: vec![3], ..ok.clone() };
+        assert!(refused(beyond).contains("frame 3 of a 3-frame sequence"));
+        let mut data = vec![0.5; 18];
+        data[7] = f32::NAN;
+        let gap = Registered { frames: LandmarkSeq::new(3, 2, data).unwrap(), ..ok.clone() };
+        let e = refused(gap.clone());
+        assert!(e.contains("frame 1 holds NaN"), "{e}");
+        // Listed as unfilled, the same gap is the registration's to report.
+        let listed = Registered { unfilled: vec![1], ..gap };
+        assert!(Fixed(listed).register_frames(&seq).is_ok());
     }
 }
