@@ -237,7 +237,7 @@ fn settings_change_the_output_variants_are_scored_and_table1_marks_unstable_quar
     };
     let default = run("default.npy", "");
     assert_eq!(
-        run("same.npy", "average=16,blend=0.4,gain=1.12,detail=0.25,closure=0.7,same-quartet=0.6"),
+        run("same.npy", "average=16,blend=0.3,gain=1.12,detail=0.25,closure=0.7,cutoff=10,same-quartet=0.6"),
         default,
         "the defaults spelt out"
     );
@@ -274,7 +274,7 @@ fn settings_change_the_output_variants_are_scored_and_table1_marks_unstable_quar
         "--variant",
         "gain=1.2",
         "--variant",
-        "average=16,blend=0.4,gain=1.12,detail=0.25,closure=0.7,same-quartet=0.6",
+        "average=16,blend=0.3,gain=1.12,detail=0.25,closure=0.7,cutoff=10,same-quartet=0.6",
         "--json",
         json.to_str().unwrap(),
     ]);
@@ -282,7 +282,7 @@ fn settings_change_the_output_variants_are_scored_and_table1_marks_unstable_quar
     let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
     let lve = |m: &str| report["pooled"][m]["lve"].as_f64().unwrap_or_else(|| panic!("{m} missing"));
     assert_eq!(
-        lve("hybrid[average=16,blend=0.4,gain=1.12,detail=0.25,closure=0.7,same-quartet=0.6]"),
+        lve("hybrid[average=16,blend=0.3,gain=1.12,detail=0.25,closure=0.7,cutoff=10,same-quartet=0.6]"),
         lve("quartet")
     );
     assert_ne!(lve("hybrid[gain=1.2]"), lve("quartet"));
