@@ -142,8 +142,11 @@ pub fn write_htk_lab(path: &Path, alignment: &Alignment) -> Result<(), FormatErr
 /// Converts seconds to integer `units` per second, failing when the result does not fit.
 fn to_units(t: f64, units_per_second: f64, index: usize) -> Result<u64, FormatError> {
     let v = (t * units_per_second).round();
-    // 2^53: beyond it integers are no longer exact in f64.
-    if !(0.0..=9_007_199_254_740_992.0).contains(&v) {
+    // 2^50: up to it a count of units read back as `n / rate` seconds and written as
+    // `round(t · rate)` is `n` again (the two roundings are off by at most n · 2⁻⁵², under half a
+    // unit), so a written file reads back equal; beyond it (2^53 is where integers stop being
+    // exact) a boundary could move by a unit. 2^50 samples at 16 kHz are 2,230 years.
+    if !(0.0..=1_125_899_906_842_624.0).contains(&v) {
         return Err(FormatError::new(
             crate::MEMORY_ORIGIN,
             None,

@@ -118,7 +118,7 @@ fn check_textgrid(bytes: &[u8]) {
 }
 
 fn check_htk(bytes: &[u8]) {
-    // Times beyond 2^53 units are accepted on reading but not exactly representable on writing.
+    // Times beyond 2^50 units are accepted on reading but not exactly representable on writing.
     let writable =
         |e: &triseme_formats::FormatError| matches!(e.kind, FormatErrorKind::Unrepresentable { .. });
     if let Ok(a) = parse_htk_lab(bytes, "fuzz") {

@@ -159,6 +159,25 @@ fn timit_writer_refuses_segments_shorter_than_a_sample() {
 }
 
 #[test]
+fn timit_round_trips_up_to_2_pow_50_samples_and_refuses_to_write_beyond() {
+    // Found by the fuzz smoke pass: 4444444444444440 samples read as 277777777777.7775 s, which
+    // wrote back as one sample more.
+    let far = parse_timit_phn(b"0 4444444444444440 ch\n", "far.phn").unwrap();
+    let e = timit_phn_to_string(&far, 16_000).unwrap_err();
+    assert!(
+        matches!(&e.kind, FormatErrorKind::Unrepresentable { detail } if detail.contains("out of range")),
+        "{e}"
+    );
+    for n in [1u64 << 50, (1 << 50) - 1, 4_444_444_444_444, 123_456_789_012_345] {
+        let text = format!("0 {n} ch\n");
+        let a = parse_timit_phn(text.as_bytes(), "n.phn").unwrap();
+        let written = timit_phn_to_string(&a, 16_000).unwrap();
+        assert_eq!(written, format!("0 {n} ch\n"), "{n}");
+        assert_eq!(parse_timit_phn(written.as_bytes(), "back").unwrap(), a, "{n}");
+    }
+}
+
+#[test]
 fn timit_malformed() {
     expect_err(
         parse_timit_phn(b"0 2000 h#\n2000 x b\n", "a.phn"),
