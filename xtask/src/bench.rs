@@ -238,25 +238,39 @@ pub struct Suite {
     pub package: String,
     /// Bench target name.
     pub bench: String,
+    /// Its `required-features` (passed to `cargo bench --features`).
+    pub features: Vec<String>,
 }
 
-/// The `[package] name` and the `[[bench]] name`s of a Cargo manifest (line-based: the
-/// workspace's manifests keep to the plain `key = "value"` layout).
-pub fn manifest_benches(toml: &str) -> (Option<String>, Vec<String>) {
-    let (mut section, mut package, mut benches) = (String::new(), None, Vec::new());
+/// The `[package] name` and the `[[bench]]`s (name, `required-features`) of a Cargo manifest
+/// (line-based: the workspace's manifests keep to the plain `key = "value"` layout).
+pub fn manifest_benches(toml: &str) -> (Option<String>, Vec<(String, Vec<String>)>) {
+    let (mut section, mut package, mut benches) = (String::new(), None, Vec::<(String, Vec<String>)>::new());
     for line in toml.lines().map(str::trim) {
         if line.starts_with('[') {
             section = line.to_owned();
             continue;
         }
-        let Some(value) = line.strip_prefix("name").map(str::trim_start).and_then(|r| r.strip_prefix('='))
-        else {
-            continue;
+        let value_of = |key: &str| {
+            line.strip_prefix(key).map(str::trim_start).and_then(|r| r.strip_prefix('=')).map(str::trim)
         };
-        let value = value.trim().trim_matches('"').to_owned();
+        if let Some(list) = value_of("required-features")
+            && section == "[[bench]]"
+            && let Some(last) = benches.last_mut()
+        {
+            let inner = list.trim_start_matches('[').trim_end_matches(']');
+            last.1 = inner
+                .split(',')
+                .map(|f| f.trim().trim_matches('"').to_owned())
+                .filter(|f| !f.is_empty())
+                .collect();
+            continue;
+        }
+        let Some(value) = value_of("name") else { continue };
+        let value = value.trim_matches('"').to_owned();
         match section.as_str() {
             "[package]" => package = Some(value),
-            "[[bench]]" => benches.push(value),
+            "[[bench]]" => benches.push((value, Vec::new())),
             _ => {}
         }
     }
@@ -272,7 +286,11 @@ pub fn discover_suites(root: &Path) -> Result<Vec<Suite>> {
         let Ok(text) = std::fs::read_to_string(&manifest) else { continue };
         let (package, benches) = manifest_benches(&text);
         if let Some(package) = package {
-            out.extend(benches.into_iter().map(|bench| Suite { package: package.clone(), bench }));
+            out.extend(benches.into_iter().map(|(bench, features)| Suite {
+                package: package.clone(),
+                bench,
+                features,
+            }));
         }
     }
     out.sort();
@@ -635,11 +653,24 @@ fn run_suite(root: &Path, suite: &Suite, opts: &Options, home: &Path, logs: &Pat
         opts.measurement.to_string(),
         "--noplot".to_owned(),
     ];
-    let command = format!("cargo bench -p {} --bench {} -- {}", suite.package, suite.bench, flags.join(" "));
+    let features: Vec<String> = if suite.features.is_empty() {
+        Vec::new()
+    } else {
+        vec!["--features".to_owned(), suite.features.join(",")]
+    };
+    let command = format!(
+        "cargo bench -p {} --bench {}{} -- {}",
+        suite.package,
+        suite.bench,
+        features.iter().map(|f| format!(" {f}")).collect::<String>(),
+        flags.join(" ")
+    );
     eprintln!("bench: {command}");
     let t = Instant::now();
     let out = Command::new(cargo())
-        .args(["bench", "--quiet", "-p", &suite.package, "--bench", &suite.bench, "--"])
+        .args(["bench", "--quiet", "-p", &suite.package, "--bench", &suite.bench])
+        .args(&features)
+        .arg("--")
         .args(&flags)
         .env("CRITERION_HOME", home)
         .current_dir(root)
@@ -1187,8 +1218,14 @@ mod tests {
     #[test]
     fn manifest_benches_reads_package_and_bench_names() {
         let toml = "[package]\nname = \"triseme-pca\"\n\n[dependencies]\nname-like = 1\n\n[[bench]]\nname = \"pca\"\n\
-                    harness = false\n\n[[bench]]\nname = \"more\"\n";
-        assert_eq!(manifest_benches(toml), (Some("triseme-pca".into()), vec!["pca".into(), "more".into()]));
+                    harness = false\n\n[[bench]]\nname = \"more\"\nrequired-features = [\"a\", \"b\"]\n";
+        assert_eq!(
+            manifest_benches(toml),
+            (
+                Some("triseme-pca".into()),
+                vec![("pca".into(), vec![]), ("more".into(), vec!["a".into(), "b".into()])]
+            )
+        );
     }
 
     #[test]
