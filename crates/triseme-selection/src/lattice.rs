@@ -430,33 +430,26 @@ impl Joiner for CosineJoiner {
     ) -> Result<(), (usize, SelectionError)> {
         use rayon::prelude::*;
         let threads = rayon::current_num_threads();
-        if threads < 2 || preds.len() * nodes.len() < PARALLEL_PAIRS {
-            out.clear();
-            for (e, &j) in nodes.iter().enumerate() {
-                out.push(
-                    self.best(slot, prev, prev_active, preds, prev_d, &to[j], j, stats)
-                        .map_err(|err| (e, err))?,
-                );
-            }
-            return Ok(());
-        }
-        let chunk = nodes.len().div_ceil(threads);
-        let parts: Vec<ChunkAnswers> = nodes
-            .par_chunks(chunk)
-            .enumerate()
-            .map(|(c, part)| {
-                let mut joiner = self.clone();
-                let mut local = SearchStats::default();
-                let mut answers = Vec::with_capacity(part.len());
-                for (e, &j) in part.iter().enumerate() {
-                    match joiner.best(slot, prev, prev_active, preds, prev_d, &to[j], j, &mut local) {
-                        Ok(a) => answers.push(a),
-                        Err(err) => return (answers, local.evaluations, Some((c * chunk + e, err))),
-                    }
+        let parallel = threads >= 2 && preds.len() * nodes.len() >= PARALLEL_PAIRS;
+        // One chunk per thread, or all the nodes in one chunk on the calling thread.
+        let chunk = if parallel { nodes.len().div_ceil(threads) } else { nodes.len().max(1) };
+        let answer = |(c, part): (usize, &[usize])| -> ChunkAnswers {
+            let mut joiner = self.clone();
+            let mut local = SearchStats::default();
+            let mut answers = Vec::with_capacity(part.len());
+            for (e, &j) in part.iter().enumerate() {
+                match joiner.best(slot, prev, prev_active, preds, prev_d, &to[j], j, &mut local) {
+                    Ok(a) => answers.push(a),
+                    Err(err) => return (answers, local.evaluations, Some((c * chunk + e, err))),
                 }
-                (answers, local.evaluations, None)
-            })
-            .collect();
+            }
+            (answers, local.evaluations, None)
+        };
+        let parts: Vec<ChunkAnswers> = if parallel {
+            nodes.par_chunks(chunk).enumerate().map(answer).collect()
+        } else {
+            nodes.chunks(chunk).enumerate().map(answer).collect()
+        };
         out.clear();
         for (answers, evaluations, failed) in parts {
             out.extend(answers);
