@@ -159,17 +159,7 @@ impl<'a> Selector<'a> {
             None => shortest_path_negative_cosine(&slots, &self.options.search)?,
             Some(cost) => shortest_path(&slots, cost, &self.options.search)?,
         };
-        let slots = targets
-            .iter()
-            .zip(&lists)
-            .zip(&path.choice)
-            .map(|((&target, list), &index)| SelectedSlot {
-                target,
-                candidate: list[index],
-                index,
-                listed: list.len(),
-            })
-            .collect();
+        let slots = selected_slots(targets, &lists, &path.choice);
         Ok(Selection { slots, phi: path.phi, total: path.total, stats: path.stats })
     }
 
@@ -226,17 +216,7 @@ impl<'a> Selector<'a> {
                 return Err(SelectionError::CostOverflow { slot: i, value: total });
             }
         }
-        let slots = targets
-            .iter()
-            .zip(&lists)
-            .zip(&choice)
-            .map(|((&target, list), &index)| SelectedSlot {
-                target,
-                candidate: list[index],
-                index,
-                listed: list.len(),
-            })
-            .collect();
+        let slots = selected_slots(targets, &lists, &choice);
         Ok(Selection { slots, phi, total, stats: SearchStats::default() })
     }
 
@@ -246,4 +226,20 @@ impl<'a> Selector<'a> {
         let phones: Vec<Phoneme> = alignment.segments().iter().map(|s| s.phoneme).collect();
         self.select(&Triphone::sequence(&phones))
     }
+}
+
+/// The chosen candidate of each slot: `choice[i]` indexes `lists[i]`, the candidates of
+/// `targets[i]`.
+fn selected_slots(targets: &[Triphone], lists: &[Vec<Candidate>], choice: &[usize]) -> Vec<SelectedSlot> {
+    targets
+        .iter()
+        .zip(lists)
+        .zip(choice)
+        .map(|((&target, list), &index)| SelectedSlot {
+            target,
+            candidate: list[index],
+            index,
+            listed: list.len(),
+        })
+        .collect()
 }
