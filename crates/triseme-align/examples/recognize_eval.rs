@@ -35,6 +35,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let mut mode = "words".to_owned();
     let mut lag = triseme_align::DEFAULT_LAG_FRAMES;
+    let mut quiet_db = Some(triseme_align::DEFAULT_QUIET_DB);
     let mut stable = 0;
     let mut data: Option<PathBuf> = std::env::var_os("TRISEME_GRID_DIR").map(PathBuf::from);
     let mut only: Option<PathBuf> = None;
@@ -45,6 +46,10 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             "--mode" => mode = args.next().ok_or("--mode needs a value")?,
             "--lag" => lag = args.next().ok_or("--lag needs a value")?.parse()?,
             "--stable" => stable = args.next().ok_or("--stable needs a value")?.parse()?,
+            "--quiet-db" => {
+                let v = args.next().ok_or("--quiet-db needs a value")?;
+                quiet_db = if v == "none" { None } else { Some(v.parse()?) };
+            }
             "--data" => data = Some(PathBuf::from(args.next().ok_or("--data needs a value")?)),
             "--only" => only = Some(PathBuf::from(args.next().ok_or("--only needs a value")?)),
             "--verbose" => verbose = true,
@@ -66,6 +71,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let options = StreamOptions {
         lag_frames: lag,
         stable_frames: stable,
+        quiet_db,
         extra_args: extra.clone(),
         ..StreamOptions::default()
     };

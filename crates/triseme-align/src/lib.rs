@@ -44,10 +44,10 @@ pub use recognizer::Recognizer;
 pub use resample::{TABLE_RESOLUTION, ZERO_CROSSINGS, cutoff_hz, output_len, resample};
 #[cfg(feature = "pocketsphinx")]
 pub use sphinx::{
-    DEFAULT_DICT, DEFAULT_LAG_FRAMES, DEFAULT_MODEL_DIR, DEFAULT_PHONE_LM, DEFAULT_STABLE_FRAMES,
-    DEFAULT_WORD_LM, FRAME_RATE, HARD_UTTERANCE_SECONDS, MAX_TRANSCRIPT_SECONDS, MIN_PHONE_SECONDS,
-    PocketSphinxAligner, PocketSphinxRecognizer, Recognized, RecognizerStream, SOFT_UTTERANCE_SECONDS,
-    StreamOptions, StreamPhone, model_phone,
+    CEPSTRA, DEFAULT_DICT, DEFAULT_LAG_FRAMES, DEFAULT_MODEL_DIR, DEFAULT_PHONE_LM, DEFAULT_QUIET_DB,
+    DEFAULT_STABLE_FRAMES, DEFAULT_WORD_LM, FRAME_RATE, HARD_UTTERANCE_SECONDS, MAX_TRANSCRIPT_SECONDS,
+    MIN_PHONE_SECONDS, PocketSphinxAligner, PocketSphinxRecognizer, Recognized, RecognizerStream,
+    SOFT_UTTERANCE_SECONDS, StreamOptions, StreamPhone, model_phone,
 };
 pub use transcript::{
     AlignedUtterance, Pronouncer, PronunciationMap, TranscriptWord, lookup_transcript, split_transcript,

@@ -19,6 +19,8 @@ use crate::SelectionError;
 use crate::lattice::{CosineJoiner, Joiner, Node, SearchOptions, SearchStats, keep, margin};
 
 /// The forward state of the lattice search over the slots pushed so far (see the module docs).
+/// Cloning it forks the search (a streaming synthesis tries a guessed continuation on a copy).
+#[derive(Clone)]
 pub struct FixedLag<'a> {
     range: Option<f64>,
     cap: Option<NonZeroUsize>,

@@ -51,6 +51,7 @@ pub struct Selection {
 ///
 /// Cheap to create from a prebuilt [`CostTable`] ([`Selector::with_table`]); the facade keeps one
 /// table per (model, rule) and makes a selector per synthesis.
+#[derive(Clone)]
 pub struct Selector<'a> {
     db: &'a TriphoneDb,
     rule: &'a dyn SubstitutionRule,

@@ -16,7 +16,7 @@ use triseme::{Model, RuleKind, SynthOptions, Synthesizer};
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let usage = "usage: live_eval MODEL CORPUS (--holdout P% | --only LIST) [--lookahead a,b] [--audio] [--recognizer-lag N]";
+    let usage = "usage: live_eval MODEL CORPUS (--holdout P% | --only LIST) [--lookahead a,b] [--audio] [--recognizer-lag N] [--recognizer-stable N] [--quiet-db DB|none] [--guess off,tail,predict]";
     let model = Model::load(&PathBuf::from(args.first().expect(usage))).expect("model");
     let corpus_dir = PathBuf::from(args.get(1).expect(usage));
     let flag = |name: &str| args.iter().position(|a| a == name).and_then(|i| args.get(i + 1)).cloned();
@@ -126,36 +126,54 @@ fn main() {
                     triseme::stream::stream_coefficients(s, &o, None, aligned.alignment.segments(), n)
                 }),
             });
+            let guesses: Vec<triseme::live::Guess> = flag("--guess")
+                .unwrap_or_else(|| "off".into())
+                .split(',')
+                .map(|g| match g {
+                    "off" => triseme::live::Guess::Off,
+                    "tail" => triseme::live::Guess::Tail,
+                    "predict" => triseme::live::Guess::Predict,
+                    other => panic!("--guess {other}: off, tail or predict"),
+                })
+                .collect();
+            let stable: u32 = flag("--recognizer-stable").map_or(0, |s| s.parse().expect("--recognizer-stable"));
+            let quiet_db: Option<f64> = match flag("--quiet-db").as_deref() {
+                None => Some(triseme_align::DEFAULT_QUIET_DB),
+                Some("none") => None,
+                Some(v) => Some(v.parse().expect("--quiet-db")),
+            };
+            let recognizer_options = triseme_align::StreamOptions {
+                lag_frames: lag,
+                stable_frames: stable,
+                quiet_db,
+                ..triseme_align::StreamOptions::default()
+            };
             for &la in &lookaheads {
-                let options = options.clone();
-                methods.push(Method {
-                    name: format!(
-                        "live-audio-{:03.0}ms{}",
-                        la * 1e3,
-                        deadline.map_or(String::new(), |d| format!("-deadline-{:03.0}ms", d * 1e3))
-                    ),
-                    predict: Box::new(move |a, fps, n| {
-                        let (wav, text) = &map[&format!("{:?}", a.segments())];
-                        let pcm = triseme::stream::read_wav_pcm16(wav)?;
-                        let mut r = triseme::stream::Recognizer::new(Some(text), lag)?;
-                        let o = SynthOptions { fps, ..options.clone() };
-                        let mut st = triseme::stream::Stream::new(s, &o, Some(la))?
-                            .with_deadline(deadline)?
-                            .with_start(0.0)?;
-                        let mut rows = Vec::new();
-                        for (i, c) in pcm.chunks(160).enumerate() {
-                            for p in r.push(c)? {
-                                rows.extend(st.push(p.phoneme, p.start, p.end)?);
+                for &guess in &guesses {
+                    let options = options.clone();
+                    let ro = recognizer_options.clone();
+                    methods.push(Method {
+                        name: format!(
+                            "live-audio-{:03.0}ms-{guess:?}{}",
+                            la * 1e3,
+                            deadline.map_or(String::new(), |d| format!("-deadline-{:03.0}ms", d * 1e3))
+                        ),
+                        predict: Box::new(move |a, fps, n| {
+                            let (wav, text) = &map[&format!("{:?}", a.segments())];
+                            let pcm = triseme::stream::read_wav_pcm16(wav)?;
+                            let r = triseme::stream::Recognizer::with_options(Some(text), &ro)?;
+                            let o = SynthOptions { fps, ..options.clone() };
+                            let st = triseme::live::LiveStream::new(s, &o, la, 0.0, guess)?.with_deadline(deadline)?;
+                            let mut live = triseme::live::LiveRecognition::new(r, st);
+                            let mut rows = Vec::new();
+                            for (i, c) in pcm.chunks(160).enumerate() {
+                                rows.extend(live.push(c, (i * 160 + c.len()) as f64 / 16_000.0)?);
                             }
-                            rows.extend(st.advance((i * 160 + c.len()) as f64 / 16_000.0)?);
-                        }
-                        for p in r.finish()? {
-                            rows.extend(st.push(p.phoneme, p.start, p.end)?);
-                        }
-                        rows.extend(st.finish()?);
-                        Ok(to_matrix(rows, n))
-                    }),
-                });
+                            rows.extend(live.finish()?);
+                            Ok(to_matrix(rows, n))
+                        }),
+                    });
+                }
             }
         }
     }

@@ -18,6 +18,7 @@ pub mod export;
 pub mod figures;
 pub mod guided;
 pub mod holdout;
+pub mod live;
 pub mod model;
 #[cfg(feature = "render")]
 pub mod preview;

@@ -89,6 +89,7 @@ pub struct StreamFrame {
 }
 
 /// One phone the stream holds, with what has been decided for its slot.
+#[derive(Clone)]
 struct Held {
     seg: PhoneSegment,
     /// The slot's candidate list as the lattice searches it (once the slot is complete).
@@ -99,7 +100,9 @@ struct Held {
     chosen: Option<Unit>,
 }
 
-/// A streaming synthesis (see the module docs).
+/// A streaming synthesis (see the module docs). A clone is an independent copy of its state:
+/// [`crate::live::Speculation`] pushes guessed phones into one and throws it away.
+#[derive(Clone)]
 pub struct Stream<'s> {
     synth: &'s Synthesizer<'s>,
     model: &'s Model,
@@ -855,6 +858,35 @@ impl Recognizer {
             None => triseme_align::RecognizerStream::phones(&options)?,
         };
         Ok(Recognizer { inner })
+    }
+
+    /// [`Recognizer::new`] with all the recogniser's settings (the model and language model
+    /// paths of `options` included).
+    pub fn with_options(
+        transcript: Option<&str>,
+        options: &triseme_align::StreamOptions,
+    ) -> Result<Recognizer, Error> {
+        let inner = match transcript {
+            Some(t) => triseme_align::RecognizerStream::with_transcript(&Cmudict, t, options)?,
+            None => triseme_align::RecognizerStream::phones(options)?,
+        };
+        Ok(Recognizer { inner })
+    }
+
+    /// The recogniser's guess after the final phones, up to [`Recognizer::heard`]
+    /// ([`triseme_align::RecognizerStream::tail`]), for [`crate::live::LiveStream::guess`].
+    pub fn tail(&self) -> Vec<PhoneSegment> {
+        self.inner.tail().into_iter().map(|p| p.segment).collect()
+    }
+
+    /// How far the search has got (seconds).
+    pub fn heard(&self) -> f64 {
+        self.inner.heard_seconds()
+    }
+
+    /// The transcript's phones expected after the tail (empty without a transcript).
+    pub fn expected(&self) -> Vec<Phoneme> {
+        self.inner.expected()
     }
 
     /// Feeds samples; returns the phones that became final.

@@ -59,6 +59,9 @@ unsafe extern "C" {
     fn ps_seg_word(seg: *mut PsSeg) -> *const c_char;
     fn ps_seg_frames(seg: *mut PsSeg, out_sf: *mut c_int, out_ef: *mut c_int);
     fn ps_get_n_frames(ps: *mut PsDecoder) -> c_int;
+    fn err_set_logfile(path: *const c_char) -> c_int;
+    // The C library's: the log file is buffered.
+    fn fflush(stream: *mut c_void) -> c_int;
 }
 
 /// Serialises every call into the library: sphinxbase's log file is process-wide (`ps_init`
@@ -161,6 +164,27 @@ impl Decoder {
         // SAFETY: `ps` is a live decoder owned by `self`.
         if unsafe { ps_end_utt(self.ps.as_ptr()) } < 0 {
             return Err(Failure::Utterance("ps_end_utt failed"));
+        }
+        Ok(())
+    }
+
+    /// [`Decoder::end`] with the library's log pointed at `log` (appending) and flushed after,
+    /// so what the end of the utterance logs (the running cepstral mean's update) is in `log`
+    /// whatever decoder was made since (a decoder's `-logfn` is the process-wide log only
+    /// until the next decoder is made). `log` must not contain a NUL byte.
+    pub(super) fn end_logged(&mut self, log: &std::path::Path) -> Result<(), Failure> {
+        let path = CString::new(log.as_os_str().as_encoded_bytes()).map_err(|_| Failure::Options)?;
+        let _library = library();
+        // SAFETY: `path` is a valid NUL-terminated string for the call (the library opens the
+        // file and keeps no pointer to it); `ps` is a live decoder owned by `self`; `fflush(NULL)`
+        // flushes every open output stream and takes no pointer of ours.
+        unsafe {
+            err_set_logfile(path.as_ptr());
+            let ended = ps_end_utt(self.ps.as_ptr());
+            fflush(std::ptr::null_mut());
+            if ended < 0 {
+                return Err(Failure::Utterance("ps_end_utt failed"));
+            }
         }
         Ok(())
     }

@@ -46,8 +46,9 @@ mod stream;
 
 pub use recognize::{DEFAULT_WORD_LM, PocketSphinxRecognizer, Recognized};
 pub use stream::{
-    DEFAULT_LAG_FRAMES, DEFAULT_PHONE_LM, DEFAULT_STABLE_FRAMES, HARD_UTTERANCE_SECONDS,
-    MAX_TRANSCRIPT_SECONDS, RecognizerStream, SOFT_UTTERANCE_SECONDS, StreamOptions, StreamPhone,
+    CEPSTRA, DEFAULT_LAG_FRAMES, DEFAULT_PHONE_LM, DEFAULT_QUIET_DB, DEFAULT_STABLE_FRAMES,
+    HARD_UTTERANCE_SECONDS, MAX_TRANSCRIPT_SECONDS, RecognizerStream, SOFT_UTTERANCE_SECONDS, StreamOptions,
+    StreamPhone,
 };
 
 /// Where Debian's `pocketsphinx-en-us` installs the acoustic model.
@@ -272,6 +273,29 @@ impl Plan {
         let (w, a, k): (usize, usize, usize) = (w.parse().ok()?, a.parse().ok()?, k.parse().ok()?);
         self.names.get(w)?.get(a)?.get(k)?;
         Some((w, k))
+    }
+
+    /// `(word, variant, phone)` indices of a dictionary word written by [`Plan::new`].
+    fn position(&self, name: &str) -> Option<(usize, usize, usize)> {
+        let rest = name.strip_prefix('w')?;
+        let (w, rest) = rest.split_once('a')?;
+        let (a, k) = rest.split_once('p')?;
+        let (w, a, k): (usize, usize, usize) = (w.parse().ok()?, a.parse().ok()?, k.parse().ok()?);
+        self.names.get(w)?.get(a)?.get(k)?;
+        Some((w, a, k))
+    }
+
+    /// The phones after position `(w, a, k)`: the rest of that variant, then the first variant
+    /// of every later word.
+    fn after(&self, (w, a, k): (usize, usize, usize)) -> Vec<Phoneme> {
+        let mut out = self.names[w][a][k + 1..].to_vec();
+        out.extend(self.names[w + 1..].iter().flat_map(|variants| variants[0].iter().copied()));
+        out
+    }
+
+    /// Every word's first variant: the phones expected before any has been heard.
+    fn after_start(&self) -> Vec<Phoneme> {
+        self.names.iter().flat_map(|variants| variants[0].iter().copied()).collect()
     }
 
     /// `(word index, phoneme)` of a dictionary word written by [`Plan::new`].

@@ -68,6 +68,15 @@ pub const HARD_UTTERANCE_SECONDS: u32 = 120;
 pub const MAX_TRANSCRIPT_SECONDS: u32 = 600;
 /// Samples per decoder frame (16 kHz / 100 frames per second).
 const FRAME_SAMPLES: u64 = (TARGET_SAMPLE_RATE / FRAME_RATE) as u64;
+/// A suggested [`StreamOptions::quiet_db`] (off by default: on the 40 GRID WAVs it made the
+/// live animation worse, `docs/live.md`).
+pub const DEFAULT_QUIET_DB: f64 = 15.0;
+/// Cepstra per frame of the acoustic model (`-ncep`, the length of `-cmninit`).
+pub const CEPSTRA: usize = 13;
+/// Width (dB) of a bin of the frame-energy histogram the noise floor is read from.
+const ENERGY_BIN_DB: f64 = 0.5;
+/// Bins of that histogram: -120 dBFS (and below) to 0 dBFS.
+const ENERGY_BINS: usize = 240;
 
 /// Settings of a [`RecognizerStream`].
 #[derive(Debug, Clone, PartialEq)]
@@ -85,6 +94,17 @@ pub struct StreamOptions {
     /// Extra decoder options as name/value pairs, as in
     /// [`crate::PocketSphinxAligner::with_extra_args`].
     pub extra_args: Vec<String>,
+    /// With a transcript: a word of a partial path whose loudest 30 ms stay below the noise
+    /// floor (the 20th percentile of the 10 ms frame energies so far) plus this many dB is read
+    /// as silence (see [`RecognizerStream::tail`]); `None` keeps every word.
+    pub quiet_db: Option<f64>,
+    /// Where the decoder's running cepstral mean starts (13 values, e.g.
+    /// [`RecognizerStream::cepstral_mean`] of an earlier stream from the same microphone), as
+    /// a decoder kept open between utterances carries it; `None`: the acoustic model's
+    /// `-cmninit`. PocketSphinx 0.8 updates the running mean only when an utterance ends, so
+    /// within one it stays where it started, and the model's start is far from a given
+    /// channel's mean (`docs/align.md` measures what carrying it gives).
+    pub cepstral_mean: Option<Vec<f64>>,
 }
 
 impl Default for StreamOptions {
@@ -95,6 +115,8 @@ impl Default for StreamOptions {
             model_dir: PathBuf::from(DEFAULT_MODEL_DIR),
             phone_lm: PathBuf::from(DEFAULT_PHONE_LM),
             extra_args: Vec::new(),
+            quiet_db: None,
+            cepstral_mean: None,
         }
     }
 }
@@ -178,6 +200,15 @@ pub struct RecognizerStream {
     revised_at: i64,
     complete: Option<bool>,
     finished: bool,
+    /// The latest searched frame (absolute).
+    searched: i64,
+    /// Quiet words: the threshold above the noise floor, the samples of the 10 ms frame being
+    /// filled, every complete frame's energy (dBFS; a transcript stream is bounded by
+    /// [`MAX_TRANSCRIPT_SECONDS`]) and their histogram.
+    quiet_db: Option<f64>,
+    pending: Vec<i16>,
+    energy: Vec<f64>,
+    histogram: Vec<u32>,
     log: PathBuf,
     // Holds the dictionary, grammar and log for the decoder's lifetime (dropped after it).
     _dir: tempfile::TempDir,
@@ -212,7 +243,8 @@ impl RecognizerStream {
             std::fs::write(path, text)
                 .map_err(|source| AlignError::Io { origin: path.display().to_string(), source })?;
         }
-        let model = options.model_dir.display().to_string();
+        let model = model_with_mean(&options.model_dir, options.cepstral_mean.as_deref(), dir.path())?;
+        let model = model.display().to_string();
         let (dict_s, jsgf_s) = (dict.display().to_string(), jsgf.display().to_string());
         let opts = alignment_options(&model, &dict_s, &jsgf_s);
         RecognizerStream::open(opts, options, dir, Labels::Transcript(plan))
@@ -223,7 +255,8 @@ impl RecognizerStream {
         check_model_dir(&options.model_dir)?;
         check_phone_lm(&options.phone_lm)?;
         let dir = temp_dir()?;
-        let model = options.model_dir.display().to_string();
+        let model = model_with_mean(&options.model_dir, options.cepstral_mean.as_deref(), dir.path())?;
+        let model = model.display().to_string();
         let lm = options.phone_lm.display().to_string();
         let opts = phone_options(&model, &lm);
         RecognizerStream::open(opts, options, dir, Labels::Phones)
@@ -235,9 +268,18 @@ impl RecognizerStream {
         dir: tempfile::TempDir,
         labels: Labels,
     ) -> Result<RecognizerStream, AlignError> {
+        if let Some(q) = options.quiet_db
+            && !q.is_finite()
+        {
+            return Err(AlignError::Decoder { detail: format!("quiet_db {q} must be finite") });
+        }
         let log = dir.path().join("pocketsphinx.log");
         let mut decoder = open_decoder(opts, &options.extra_args, &log)?;
         decoder.start().map_err(|f| failure(&log, f))?;
+        let quiet_db = match labels {
+            Labels::Transcript(_) => options.quiet_db,
+            Labels::Phones => None,
+        };
         Ok(RecognizerStream {
             decoder,
             labels,
@@ -255,6 +297,11 @@ impl RecognizerStream {
             revised_at: -1,
             complete: None,
             finished: false,
+            searched: 0,
+            quiet_db,
+            pending: Vec::with_capacity(FRAME_SAMPLES as usize),
+            energy: Vec::new(),
+            histogram: vec![0; ENERGY_BINS],
             log,
             _dir: dir,
         })
@@ -282,9 +329,14 @@ impl RecognizerStream {
         }
         self.decoder.process(pcm, false).map_err(|f| failure(&self.log, f))?;
         self.samples += pcm.len() as u64;
+        if self.quiet_db.is_some() {
+            self.measure(pcm);
+        }
         let searched = self.utterance_start + i64::from(self.decoder.frames());
+        self.searched = searched;
         if let Some(path) = self.decoder.best_path() {
-            let path = self.absolute(path);
+            let mut path = self.absolute(path);
+            self.silence_quiet_words(&mut path);
             let mut seen = Vec::with_capacity(path.len());
             let mut same = true;
             for (i, unit) in path.iter().enumerate() {
@@ -340,6 +392,71 @@ impl RecognizerStream {
         Ok(out)
     }
 
+    /// How far the search has got (seconds): the decoder lags the audio pushed by its feature
+    /// window (about 50 ms), and the tail ends here.
+    pub fn heard_seconds(&self) -> f64 {
+        self.searched.max(self.frontier) as f64 / f64::from(FRAME_RATE)
+    }
+
+    /// The best guess of what follows the emitted phones, up to [`RecognizerStream::heard_seconds`]:
+    /// the latest partial path after the frontier (its first phone starts at
+    /// [`RecognizerStream::emitted_until`], silences merged, quiet words as silence). Unlike
+    /// emitted phones it may change with every push, and its last phone is still going on.
+    /// Empty after [`RecognizerStream::finish`].
+    pub fn tail(&self) -> Vec<StreamPhone> {
+        let mut out: Vec<StreamPhone> = Vec::new();
+        if self.finished {
+            return out;
+        }
+        let seconds = |f: i64| f as f64 / f64::from(FRAME_RATE);
+        let mut cursor = self.frontier;
+        let mut order_before = Order::START;
+        for (unit, first, end) in &self.last_path {
+            let order = self.order(unit, order_before);
+            order_before = order;
+            if *end <= cursor || (out.is_empty() && *first < self.frontier && order <= self.last_order) {
+                // Emitted already, or the last emitted phone going on (see `commit`).
+                continue;
+            }
+            let (phoneme, word) = self.label(unit);
+            if let Some(prev) = out.last_mut()
+                && prev.segment.phoneme.is_silence()
+                && phoneme.is_silence()
+            {
+                prev.segment.end = seconds(*end);
+            } else {
+                out.push(StreamPhone {
+                    segment: PhoneSegment { phoneme, start: seconds(cursor), end: seconds(*end) },
+                    word,
+                });
+            }
+            cursor = *end;
+        }
+        out
+    }
+
+    /// With a transcript: the phones expected after the tail's last one (the rest of its word's
+    /// pronunciation, then the first pronunciation of every later word; optional pauses left
+    /// out), for a synthesis that guesses what comes next. Without a transcript: empty.
+    pub fn expected(&self) -> Vec<Phoneme> {
+        let Labels::Transcript(plan) = &self.labels else { return Vec::new() };
+        match self.last_path.iter().rev().find_map(|(unit, _, _)| plan.position(unit)) {
+            Some(position) => plan.after(position),
+            None => plan.after_start(),
+        }
+    }
+
+    /// The decoder's running cepstral mean after the last utterance it ended (after
+    /// [`RecognizerStream::finish`], or a restart of phone decoding), as its log reports it:
+    /// give it to the next stream from the same microphone
+    /// ([`StreamOptions::cepstral_mean`]). `None` before any utterance ended, or when the log
+    /// does not say.
+    pub fn cepstral_mean(&self) -> Option<Vec<f64>> {
+        let text = std::fs::read_to_string(&self.log).ok()?;
+        let line = text.lines().rev().find(|l| l.contains("cmn_live") && l.contains("Update to"))?;
+        parse_mean(line.split_once('<')?.1.split_once('>')?.0)
+    }
+
     /// Seconds of audio pushed.
     pub fn pushed_seconds(&self) -> f64 {
         self.samples as f64 / f64::from(TARGET_SAMPLE_RATE)
@@ -364,9 +481,70 @@ impl RecognizerStream {
         self.complete
     }
 
+    /// Adds the energy of the complete 10 ms frames in `pcm` (with the samples left over from
+    /// the last push).
+    fn measure(&mut self, pcm: &[i16]) {
+        for &x in pcm {
+            self.pending.push(x);
+            if self.pending.len() == FRAME_SAMPLES as usize {
+                let power = self.pending.iter().map(|&v| (f64::from(v) / 32768.0).powi(2)).sum::<f64>()
+                    / FRAME_SAMPLES as f64;
+                let db = 10.0 * (power + 1e-12).log10();
+                let bin = ((db + 120.0) / ENERGY_BIN_DB).floor().clamp(0.0, (ENERGY_BINS - 1) as f64);
+                self.histogram[bin as usize] += 1;
+                self.energy.push(db);
+                self.pending.clear();
+            }
+        }
+    }
+
+    /// Relabels as silence every transcript word of a partial `path` that lies in audio no
+    /// louder than the noise ([`StreamOptions::quiet_db`]). A partial path must end at the
+    /// latest searched frame, and before the speaker starts the best such path often squeezes
+    /// the first word or two into the noise (and keeps them long enough to be emitted).
+    fn silence_quiet_words(&self, path: &mut [(String, i64, i64)]) {
+        let (Some(margin), Labels::Transcript(plan)) = (self.quiet_db, &self.labels) else { return };
+        let n = self.energy.len();
+        if n < 10 {
+            return;
+        }
+        // The 20th percentile of the frame energies so far, to the histogram's resolution.
+        let rank = (n / 5) as u32;
+        let (mut seen, mut bin) = (0u32, 0usize);
+        while bin + 1 < ENERGY_BINS && seen + self.histogram[bin] <= rank {
+            seen += self.histogram[bin];
+            bin += 1;
+        }
+        let threshold = bin as f64 * ENERGY_BIN_DB - 120.0 + ENERGY_BIN_DB / 2.0 + margin;
+        let smoothed = |k: usize| {
+            let (a, b) = (k.saturating_sub(1), (k + 1).min(n - 1));
+            self.energy[a..=b].iter().sum::<f64>() / (b - a + 1) as f64
+        };
+        let word = |unit: &str| plan.place(unit).map(|(w, _)| w);
+        let mut i = 0;
+        while i < path.len() {
+            let Some(w) = word(&path[i].0) else {
+                i += 1;
+                continue;
+            };
+            let mut j = i;
+            while j < path.len() && word(&path[j].0) == Some(w) {
+                j += 1;
+            }
+            let first = usize::try_from(path[i].1).unwrap_or(0);
+            let last = usize::try_from(path[j - 1].2).unwrap_or(0).min(n);
+            if !(first..last).any(|k| smoothed(k) >= threshold) {
+                for unit in &mut path[i..j] {
+                    unit.0 = "sil".to_owned();
+                }
+            }
+            i = j;
+        }
+    }
+
     /// Ends the utterance in progress and emits the rest of its final path.
     fn end_utterance(&mut self, out: &mut Vec<StreamPhone>) -> Result<(), AlignError> {
-        self.decoder.end().map_err(|f| failure(&self.log, f))?;
+        self.decoder.end_logged(&self.log).map_err(|f| failure(&self.log, f))?;
         let path = match (self.decoder.hypothesis(), self.decoder.best_path()) {
             (Some(_), Some(path)) => {
                 if let Labels::Transcript(_) = self.labels {
@@ -493,6 +671,51 @@ impl RecognizerStream {
             Labels::Phones => (decoded_phone(unit), None),
         }
     }
+}
+
+/// `CEPSTRA` finite numbers separated by white space or commas, else `None`.
+pub(super) fn parse_mean(text: &str) -> Option<Vec<f64>> {
+    let values: Vec<f64> = text
+        .split(|c: char| c.is_whitespace() || c == ',')
+        .filter(|v| !v.is_empty())
+        .map(str::parse)
+        .collect::<Result<_, _>>()
+        .ok()?;
+    (values.len() == CEPSTRA && values.iter().all(|v| v.is_finite())).then_some(values)
+}
+
+/// The acoustic model to decode with: `model_dir` itself, or with a cepstral mean a copy of
+/// it in `scratch` (links to its files) whose `feat.params` starts the mean there (the model's
+/// `feat.params` overrides a `-cmninit` given on the command line).
+fn model_with_mean(model_dir: &Path, mean: Option<&[f64]>, scratch: &Path) -> Result<PathBuf, AlignError> {
+    let Some(mean) = mean else { return Ok(model_dir.to_path_buf()) };
+    if mean.len() != CEPSTRA || mean.iter().any(|v| !v.is_finite()) {
+        return Err(AlignError::Decoder {
+            detail: format!("a cepstral mean needs {CEPSTRA} finite values, got {} ({mean:?})", mean.len()),
+        });
+    }
+    let io = |origin: &Path, source| AlignError::Io { origin: origin.display().to_string(), source };
+    let dir = scratch.join("model");
+    std::fs::create_dir(&dir).map_err(|e| io(&dir, e))?;
+    for entry in std::fs::read_dir(model_dir).map_err(|e| io(model_dir, e))? {
+        let entry = entry.map_err(|e| io(model_dir, e))?;
+        if entry.file_name() != "feat.params" {
+            let to = dir.join(entry.file_name());
+            #[cfg(unix)]
+            std::os::unix::fs::symlink(entry.path(), &to).map_err(|e| io(&entry.path(), e))?;
+            #[cfg(not(unix))]
+            std::fs::copy(entry.path(), &to).map_err(|e| io(&entry.path(), e))?;
+        }
+    }
+    let params = model_dir.join("feat.params");
+    let text = std::fs::read_to_string(&params).map_err(|e| io(&params, e))?;
+    let values: Vec<String> = mean.iter().map(|v| format!("{v:.3}")).collect();
+    let mut out: String =
+        text.lines().filter(|l| !l.trim_start().starts_with("-cmninit")).map(|l| format!("{l}\n")).collect();
+    out.push_str(&format!("-cmninit {}\n", values.join(",")));
+    let written = dir.join("feat.params");
+    std::fs::write(&written, out).map_err(|e| io(&written, e))?;
+    Ok(dir)
 }
 
 /// Checks that the phone language model is a file.

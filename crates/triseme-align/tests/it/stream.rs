@@ -156,3 +156,42 @@ fn recognisers_without_transcript_find_most_phones() {
         assert!(errors.substitutions + errors.deletions < errors.reference_phones * 9 / 10);
     }
 }
+
+#[test]
+fn a_carried_cepstral_mean_is_read_back_and_brings_the_boundaries_closer() {
+    let dir = grid_dir();
+    let utts = utterances_with_audio(&dir);
+    let dict = cmudict();
+    // One session: each utterance's decoder starts the running mean where the previous one left it.
+    let (mut carried, mut model) = (BoundaryComparison::default(), BoundaryComparison::default());
+    let mut mean: Option<Vec<f64>> = None;
+    for (i, (utt, text)) in utts.iter().take(10).enumerate() {
+        let (pcm, seconds) = pcm(&dir.join("audio").join(format!("{utt}.wav")));
+        let options = StreamOptions { cepstral_mean: mean.clone(), ..StreamOptions::default() };
+        let (phones, s) = stream(RecognizerStream::with_transcript(&dict, text, &options).unwrap(), &pcm);
+        let next =
+            s.cepstral_mean().unwrap_or_else(|| panic!("{utt}: no cepstral mean in the decoder's log"));
+        assert_eq!(next.len(), triseme_align::CEPSTRA);
+        assert!(next.iter().all(|v| v.is_finite()), "{next:?}");
+        if i > 0 {
+            let alone = RecognizerStream::with_transcript(&dict, text, &StreamOptions::default()).unwrap();
+            let (plain, _) = stream(alone, &pcm);
+            carried.extend(compare_boundaries(&reference(&dir, utt).phones, &tiles(&phones, seconds)));
+            model.extend(compare_boundaries(&reference(&dir, utt).phones, &tiles(&plain, seconds)));
+        }
+        mean = Some(next);
+    }
+    let (c, m) = (carried.within(0.040).unwrap(), model.within(0.040).unwrap());
+    println!(
+        "9 GRID WAVs, boundaries within 40 ms: {:.1}% with a carried mean, {:.1}% from the model's",
+        100.0 * c,
+        100.0 * m
+    );
+    assert!(c > m, "carrying the mean should help on GRID's channel: {c} vs {m}");
+    // A mean of the wrong length or with a NaN is refused with the reason.
+    for bad in [vec![0.0; 12], vec![f64::NAN; 13]] {
+        let options = StreamOptions { cepstral_mean: Some(bad), ..StreamOptions::default() };
+        let err = RecognizerStream::with_transcript(&dict, "bin blue", &options).unwrap_err().to_string();
+        assert!(err.contains("cepstral mean needs 13 finite values"), "{err}");
+    }
+}
