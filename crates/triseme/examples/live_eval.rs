@@ -136,9 +136,10 @@ fn main() {
                     other => panic!("--guess {other}: off, tail or predict"),
                 })
                 .collect();
-            let stable: u32 = flag("--recognizer-stable").map_or(0, |s| s.parse().expect("--recognizer-stable"));
+            let stable: u32 =
+                flag("--recognizer-stable").map_or(0, |s| s.parse().expect("--recognizer-stable"));
             let quiet_db: Option<f64> = match flag("--quiet-db").as_deref() {
-                None => Some(triseme_align::DEFAULT_QUIET_DB),
+                None => triseme_align::StreamOptions::default().quiet_db,
                 Some("none") => None,
                 Some(v) => Some(v.parse().expect("--quiet-db")),
             };
@@ -146,24 +147,62 @@ fn main() {
                 lag_frames: lag,
                 stable_frames: stable,
                 quiet_db,
+                model_dir: flag("--sphinx-model")
+                    .map_or_else(|| triseme_align::StreamOptions::default().model_dir, PathBuf::from),
                 ..triseme_align::StreamOptions::default()
             };
+            // `--carry-mean`: each utterance's recogniser starts its cepstral mean where the
+            // previous utterance's (in corpus order) left it, as one decoder kept open through a
+            // session would; the first starts at the model's. Computed in one sequential pass.
+            let mut start_means: HashMap<String, Option<Vec<f64>>> = HashMap::new();
+            if args.iter().any(|a| a == "--carry-mean") {
+                let mut mean: Option<Vec<f64>> = None;
+                for u in &corpus.utterances {
+                    let key = format!("{:?}", u.phones.segments());
+                    let (wav, text) = &by_alignment[&key];
+                    start_means.insert(key, mean.clone());
+                    let pcm = triseme::stream::read_wav_pcm16(wav).expect("wav");
+                    let o = triseme_align::StreamOptions {
+                        cepstral_mean: mean.clone(),
+                        ..recognizer_options.clone()
+                    };
+                    let mut r =
+                        triseme::stream::Recognizer::with_options(Some(text), &o).expect("recogniser");
+                    for c in pcm.chunks(160) {
+                        r.push(c).expect("push");
+                    }
+                    r.finish().expect("finish");
+                    mean = Some(r.cepstral_mean().expect("the decoder logged its cepstral mean"));
+                }
+            }
+            let start_means = std::sync::Arc::new(start_means);
+            let average: f64 =
+                flag("--average-guesses").map_or(0.0, |s| s.parse().expect("--average-guesses"));
             for &la in &lookaheads {
                 for &guess in &guesses {
+                    let start_means = start_means.clone();
                     let options = options.clone();
                     let ro = recognizer_options.clone();
                     methods.push(Method {
                         name: format!(
-                            "live-audio-{:03.0}ms-{guess:?}{}",
+                            "live-audio-{:03.0}ms-{guess:?}{}{}",
                             la * 1e3,
+                            if average > 0.0 { format!("-avg{:.0}ms", average * 1e3) } else { String::new() },
                             deadline.map_or(String::new(), |d| format!("-deadline-{:03.0}ms", d * 1e3))
                         ),
                         predict: Box::new(move |a, fps, n| {
                             let (wav, text) = &map[&format!("{:?}", a.segments())];
                             let pcm = triseme::stream::read_wav_pcm16(wav)?;
+                            let key = format!("{:?}", a.segments());
+                            let ro = triseme_align::StreamOptions {
+                                cepstral_mean: start_means.get(&key).cloned().flatten(),
+                                ..ro.clone()
+                            };
                             let r = triseme::stream::Recognizer::with_options(Some(text), &ro)?;
                             let o = SynthOptions { fps, ..options.clone() };
-                            let st = triseme::live::LiveStream::new(s, &o, la, 0.0, guess)?.with_deadline(deadline)?;
+                            let st = triseme::live::LiveStream::new(s, &o, la, 0.0, guess)?
+                                .with_deadline(deadline)?
+                                .with_average_from(la - average);
                             let mut live = triseme::live::LiveRecognition::new(r, st);
                             let mut rows = Vec::new();
                             for (i, c) in pcm.chunks(160).enumerate() {
@@ -181,6 +220,13 @@ fn main() {
     let report = evaluate_methods(&model, &corpus, &methods).expect("eval");
     let base = report.pooled["offline"].lve;
     let base_audio = report.pooled.get("offline-audio").map(|m| m.lve);
+    if std::env::var_os("LIVE_EVAL_PER_UTTERANCE").is_some() {
+        for u in &report.utterances {
+            let cells: Vec<String> =
+                report.order.iter().map(|m| format!("{:.2}", u.methods[m].lve)).collect();
+            println!("{}\t{}", u.name, cells.join("\t"));
+        }
+    }
     println!("{} utterances, {} skipped", report.utterances.len(), report.skipped.len());
     println!("method\tLVE px²\tr opening\tLVE / offline");
     for name in &report.order {

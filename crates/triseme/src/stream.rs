@@ -463,6 +463,14 @@ impl<'s> Stream<'s> {
         Ok(frames)
     }
 
+    /// Changes the look-ahead of emission (a speculative copy emits earlier than the stream it
+    /// was cloned from; the target predictor's members stay those chosen at construction).
+    pub(crate) fn set_lookahead(&mut self, lookahead: f64) {
+        if self.lookahead.is_some() {
+            self.lookahead = Some(lookahead);
+        }
+    }
+
     /// Frames up to `limit` before any phone is known: the mean face (zero coefficients).
     fn emit_before_phones(&mut self, limit: f64) -> Result<Vec<StreamFrame>, Error> {
         let e0 = self.next_frame;
@@ -877,6 +885,13 @@ impl Recognizer {
     /// ([`triseme_align::RecognizerStream::tail`]), for [`crate::live::LiveStream::guess`].
     pub fn tail(&self) -> Vec<PhoneSegment> {
         self.inner.tail().into_iter().map(|p| p.segment).collect()
+    }
+
+    /// The decoder's running cepstral mean after [`Recognizer::finish`]
+    /// ([`triseme_align::RecognizerStream::cepstral_mean`]): the start for the next
+    /// recogniser on the same microphone ([`triseme_align::StreamOptions::cepstral_mean`]).
+    pub fn cepstral_mean(&self) -> Option<Vec<f64>> {
+        self.inner.cepstral_mean()
     }
 
     /// How far the search has got (seconds).
