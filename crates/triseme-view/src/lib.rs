@@ -43,6 +43,7 @@ pub const ESBUILD_VERSION: &str = "0.28.2";
 
 const VIEWER_JS: &str = include_str!("../assets/viewer.js");
 const VIEWER_CSS: &str = include_str!("../assets/viewer.css");
+const LIVE_JS: &str = include_str!("../assets/live.js");
 
 /// The title a page gets when the caller gives an empty one.
 pub const DEFAULT_TITLE: &str = "triseme animation";
@@ -159,17 +160,7 @@ fn build_page(glb: &[u8], options: &PageOptions<'_>) -> Result<(String, PageInfo
     let mut html = String::with_capacity(
         THREE_BUNDLE.len() + VIEWER_JS.len() + glb64.len() + wav64.as_ref().map_or(0, String::len) + 4096,
     );
-    let generator = format!("triseme-view {} (three.js {THREE_VERSION})", env!("CARGO_PKG_VERSION"));
-    html.push_str("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n");
-    push_line(
-        &mut html,
-        &format!("<meta http-equiv=\"Content-Security-Policy\" content=\"{CONTENT_SECURITY_POLICY}\">"),
-    );
-    html.push_str("<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n");
-    push_line(&mut html, &format!("<meta name=\"generator\" content=\"{}\">", escape_html(&generator)));
-    push_line(&mut html, &format!("<title>{title}</title>"));
-    push_line(&mut html, &format!("<style>\n{VIEWER_CSS}</style>"));
-    html.push_str("</head>\n<body>\n");
+    push_head(&mut html, CONTENT_SECURITY_POLICY, &title);
     html.push_str(
         "<div id=\"stage\"><canvas id=\"view\"></canvas><div id=\"message\" role=\"alert\" hidden></div>",
     );
@@ -202,6 +193,63 @@ fn build_page(glb: &[u8], options: &PageOptions<'_>) -> Result<(String, PageInfo
 
     let info = PageInfo { bytes: html.len(), glb: glb_info, audio: audio_info };
     Ok((html, info))
+}
+
+/// `<!DOCTYPE html>` up to and including `<body>`: the CSP, the generator, the (escaped) title
+/// and the style sheet.
+fn push_head(html: &mut String, csp: &str, title: &str) {
+    let generator = format!("triseme-view {} (three.js {THREE_VERSION})", env!("CARGO_PKG_VERSION"));
+    html.push_str("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n");
+    push_line(html, &format!("<meta http-equiv=\"Content-Security-Policy\" content=\"{csp}\">"));
+    html.push_str("<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n");
+    push_line(html, &format!("<meta name=\"generator\" content=\"{}\">", escape_html(&generator)));
+    push_line(html, &format!("<title>{title}</title>"));
+    push_line(html, &format!("<style>\n{VIEWER_CSS}</style>"));
+    html.push_str("</head>\n<body>\n");
+}
+
+/// The title a live page gets when the caller gives an empty one.
+pub const LIVE_DEFAULT_TITLE: &str = "triseme live";
+
+/// The live page's `Content-Security-Policy`: [`CONTENT_SECURITY_POLICY`] without media, plus
+/// `connect-src 'self'`, so that the page may read the event stream of the server that sent it
+/// and nothing else.
+pub const LIVE_CONTENT_SECURITY_POLICY: &str = "default-src 'none'; script-src 'unsafe-inline'; \
+     style-src 'unsafe-inline'; img-src blob: data:; connect-src 'self'";
+
+/// The HTML of the **live** viewer page (served by `triseme live --serve`): the face of the rig
+/// `.glb` `rig_glb` (its mesh and morph targets; an animation in it is ignored), whose script
+/// opens `EventSource('/events')` on the server that sent the page and sets the morph-target
+/// influences from each event's `{"t":T,"weights":[…]}`, titled `title` (HTML-escaped; empty
+/// gives [`LIVE_DEFAULT_TITLE`]). The `.glb` is checked first ([`inspect_glb`]) and must have
+/// morph targets. Its CSP is [`LIVE_CONTENT_SECURITY_POLICY`]. The result depends only on the
+/// arguments. `docs/viewer.md` ("Live") describes the page and its test hooks.
+pub fn live_page_html(rig_glb: &[u8], title: &str) -> Result<String, ViewError> {
+    let info = inspect_glb(rig_glb)?;
+    if info.morph_targets == 0 {
+        return Err(ViewError::Glb {
+            origin: "the .glb bytes".into(),
+            detail: "meshes[0].primitives[0] has no morph targets, and the live page moves the face by them".into(),
+        });
+    }
+    let title = if title.trim().is_empty() { LIVE_DEFAULT_TITLE } else { title };
+    let title = escape_html(title);
+    let glb64 = base64::encode(rig_glb);
+    let mut html = String::with_capacity(THREE_BUNDLE.len() + LIVE_JS.len() + glb64.len() + 4096);
+    push_head(&mut html, LIVE_CONTENT_SECURITY_POLICY, &title);
+    html.push_str(
+        "<div id=\"stage\"><canvas id=\"view\"></canvas><div id=\"message\" role=\"alert\" hidden></div></div>\n",
+    );
+    html.push_str("<div id=\"bar\">\n");
+    html.push_str("<span id=\"status\" aria-live=\"polite\">connecting</span>\n");
+    html.push_str("<span id=\"clock\">0.00 s, 0 frames</span>\n");
+    push_line(&mut html, &format!("<span id=\"title\" title=\"{title}\">{title}</span>"));
+    html.push_str("</div>\n");
+    push_data_block(&mut html, "triseme-glb", "model/gltf-binary", &glb64);
+    push_line(&mut html, &format!("<script>\n{THREE_BUNDLE}\n</script>"));
+    push_line(&mut html, &format!("<script>\n{LIVE_JS}</script>"));
+    html.push_str("</body>\n</html>\n");
+    Ok(html)
 }
 
 fn push_line(html: &mut String, line: &str) {
@@ -257,7 +305,7 @@ mod tests {
     #[test]
     fn inlined_scripts_cannot_end_their_element_early() {
         for (name, text) in
-            [("three bundle", THREE_BUNDLE), ("viewer.js", VIEWER_JS), ("viewer.css", VIEWER_CSS)]
+            [("three bundle", THREE_BUNDLE), ("viewer.js", VIEWER_JS), ("viewer.css", VIEWER_CSS), ("live.js", LIVE_JS)]
         {
             let lower = text.to_ascii_lowercase();
             assert!(!lower.contains("</script"), "{name} contains </script");
