@@ -102,6 +102,17 @@ pub(crate) struct LiveArgs {
     /// With -o: refuse to keep more than this many frames (-o holds every frame until the end).
     #[arg(long, default_value_t = crate::guard::DEFAULT_MAX_FRAMES)]
     max_frames: usize,
+    /// Also serve a live viewer page and its event stream on this loopback address (e.g.
+    /// 127.0.0.1:8765; port 0 picks a free one), see docs/viewer.md. With --input, the stream
+    /// starts when the first viewer connects.
+    #[arg(long, value_parser = crate::serve::loopback_addr)]
+    serve: Option<std::net::SocketAddr>,
+    /// With --serve and --input: start at once, without waiting for a viewer.
+    #[arg(long, requires = "serve")]
+    serve_no_wait: bool,
+    /// With --serve: seconds to keep serving after the input has ended (late viewers get the end).
+    #[arg(long, requires = "serve", default_value_t = 0.0, value_parser = crate::values::non_negative)]
+    serve_linger: f64,
 }
 
 impl LiveArgs {
@@ -206,6 +217,8 @@ struct Sink<'m> {
     /// Chunks not yet covered by a written frame: (end time of the chunk's audio, when it was available).
     chunks: VecDeque<(f64, Instant)>,
     stdout_open: bool,
+    /// `--serve`: the viewer's event stream.
+    serve: Option<crate::serve::Server>,
 }
 
 impl Sink<'_> {
@@ -222,6 +235,9 @@ impl Sink<'_> {
                 keep.extend_from_slice(&f.coefficients);
             }
             self.frames += 1;
+            if let Some(serve) = &self.serve {
+                serve.frame(f.time, &f.coefficients);
+            }
             if self.stdout_open {
                 let line = match self.format {
                     LiveFormat::None => None,
@@ -344,10 +360,17 @@ pub(crate) fn run(args: LiveArgs, bars: &Bars) -> Result<()> {
         latency: Vec::new(),
         chunks: VecDeque::new(),
         stdout_open: true,
+        serve: args.serve.map(|a| crate::serve::start_live(a, &model, &args.model)).transpose()?,
     };
     if args.format == LiveFormat::Arkit {
         let names = serde_json::json!({ "names": triseme_rig::arkit::ARKIT_NAMES.to_vec() });
         writeln!(sink.out, "{names}").context("writing to stdout")?;
+    }
+    if let Some(serve) = &sink.serve
+        && args.input.is_some()
+        && !args.serve_no_wait
+    {
+        serve.wait_for_viewer();
     }
     let paced = args.input.is_none() || args.realtime;
     let mut clock = Clock { paced, pushed: 0.0, push_began: Instant::now() };
@@ -427,6 +450,9 @@ pub(crate) fn run(args: LiveArgs, bars: &Bars) -> Result<()> {
     out.extend(stream.finish()?);
     sink.write(out, &clock)?;
     busy += now.elapsed();
+    if let Some(serve) = sink.serve.take() {
+        serve.finish(Duration::from_secs_f64(args.serve_linger));
+    }
     if let (Some(path), Some(data)) = (&args.output, sink.keep.take()) {
         let rows = data.len() / sink.dim.max(1);
         let coefficients = Matrix::new(rows, sink.dim, data)?;

@@ -6,6 +6,7 @@ mod batch;
 mod commands;
 mod guard;
 mod live;
+mod serve;
 mod progress;
 mod rig;
 mod values;
