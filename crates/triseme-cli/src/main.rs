@@ -6,9 +6,9 @@ mod batch;
 mod commands;
 mod guard;
 mod live;
-mod serve;
 mod progress;
 mod rig;
+mod serve;
 mod values;
 
 use std::path::{Path, PathBuf};

@@ -165,7 +165,11 @@ impl Server {
 /// Starts the live viewer of `model` (loaded from `model_path`, whose file name titles the page)
 /// on `addr`: its face as the rig `.glb`, exactly as `synth -o x.glb` writes it, with one
 /// keyframe of zero weights (the mean face).
-pub(crate) fn start_live(addr: SocketAddr, model: &triseme::Model, model_path: &std::path::Path) -> Result<Server> {
+pub(crate) fn start_live(
+    addr: SocketAddr,
+    model: &triseme::Model,
+    model_path: &std::path::Path,
+) -> Result<Server> {
     let exporter = triseme::export::glb_exporter(model).context("--serve needs the model's face mesh")?;
     let mean: Vec<f32> = model.mean_face.iter().map(|&v| v as f32).collect();
     let frames = triseme_core::LandmarkSeq::new(1, model.points, mean)?;
@@ -228,11 +232,15 @@ fn read_request(conn: &TcpStream) -> std::io::Result<Request> {
     reader.read_until(b'\n', &mut line)?;
     let Ok(request_line) = std::str::from_utf8(&line) else { return Ok(Request::Bad("not UTF-8")) };
     let mut parts = request_line.trim_end_matches(['\r', '\n']).split(' ');
-    let (Some(method), Some(target), Some(version), None) = (parts.next(), parts.next(), parts.next(), parts.next())
+    let (Some(method), Some(target), Some(version), None) =
+        (parts.next(), parts.next(), parts.next(), parts.next())
     else {
         return Ok(Request::Bad("not an HTTP request line"));
     };
-    if !line.ends_with(b"\n") || !version.starts_with("HTTP/1.") || !target.starts_with('/') || method.is_empty()
+    if !line.ends_with(b"\n")
+        || !version.starts_with("HTTP/1.")
+        || !target.starts_with('/')
+        || method.is_empty()
     {
         return Ok(Request::Bad("not an HTTP/1.x request line"));
     }
@@ -248,7 +256,9 @@ fn read_request(conn: &TcpStream) -> std::io::Result<Request> {
         if header.is_empty() {
             break;
         }
-        let Some((name, value)) = header.split_once(':') else { return Ok(Request::Bad("a header without ':'")) };
+        let Some((name, value)) = header.split_once(':') else {
+            return Ok(Request::Bad("a header without ':'"));
+        };
         if name.trim().eq_ignore_ascii_case("host") {
             host = Some(value.trim().to_owned());
         }
@@ -288,7 +298,9 @@ fn handle(mut conn: TcpStream, shared: &Shared) -> std::io::Result<()> {
     match request {
         Request::Page => respond(&mut conn, "200 OK", "text/html; charset=utf-8", &shared.page),
         Request::Events => events(conn, shared),
-        Request::NotFound => respond(&mut conn, "404 Not Found", "text/plain", b"not found: try / or /events\n"),
+        Request::NotFound => {
+            respond(&mut conn, "404 Not Found", "text/plain", b"not found: try / or /events\n")
+        }
         Request::Method => {
             respond(&mut conn, "405 Method Not Allowed", "text/plain", b"only GET is served here\n")
         }
@@ -298,7 +310,9 @@ fn handle(mut conn: TcpStream, shared: &Shared) -> std::io::Result<()> {
             "text/plain",
             b"the Host header must name this machine (localhost, 127.0.0.1 or [::1])\n",
         ),
-        Request::Bad(why) => respond(&mut conn, "400 Bad Request", "text/plain", format!("{why}\n").as_bytes()),
+        Request::Bad(why) => {
+            respond(&mut conn, "400 Bad Request", "text/plain", format!("{why}\n").as_bytes())
+        }
     }
 }
 
@@ -310,7 +324,20 @@ fn respond(conn: &mut TcpStream, status: &str, kind: &str, body: &[u8]) -> std::
     );
     conn.write_all(head.as_bytes())?;
     conn.write_all(body)?;
-    conn.flush()
+    conn.flush()?;
+    // Close gracefully: unread request bytes at close would make the kernel reset the
+    // connection, and the client could lose the response. Read what the client still sends
+    // (bounded, with the read timeout) until it closes.
+    conn.shutdown(std::net::Shutdown::Write)?;
+    let mut rest = [0u8; 4096];
+    let mut left: usize = 64 * 1024;
+    while left > 0 {
+        match conn.read(&mut rest) {
+            Ok(0) | Err(_) => break,
+            Ok(n) => left = left.saturating_sub(n),
+        }
+    }
+    Ok(())
 }
 
 /// An event stream: registered as a client (unless the input has ended), then every frame of
@@ -379,6 +406,33 @@ mod tests {
         for bad in ["evil.example:8765", "192.168.0.1:80", "[::]:80", "", "localhost.evil.example"] {
             assert!(!loopback_host(bad), "{bad}");
         }
+    }
+
+    #[test]
+    fn a_client_that_does_not_read_loses_frames_and_memory_stays_bounded() {
+        let server = Server {
+            shared: Arc::new(Shared {
+                page: Vec::new(),
+                clients: Mutex::new(Vec::new()),
+                changed: Condvar::new(),
+                ended: AtomicBool::new(false),
+                viewers: AtomicU64::new(0),
+                dropped: AtomicU64::new(0),
+                open: AtomicUsize::new(0),
+            }),
+            url: String::new(),
+        };
+        let (slow, slow_rx) = sync_channel(QUEUE);
+        let (gone, gone_rx) = sync_channel(QUEUE);
+        server.shared.clients.lock().unwrap().extend([Client { queue: slow }, Client { queue: gone }]);
+        drop(gone_rx);
+        for i in 0..QUEUE + 10 {
+            server.frame(i as f64, &[1.0]);
+        }
+        assert_eq!(server.shared.dropped.load(Ordering::SeqCst), 10);
+        // The disconnected client was removed at the first frame; the slow one holds QUEUE.
+        assert_eq!(server.shared.clients.lock().unwrap().len(), 1);
+        assert_eq!(slow_rx.try_iter().count(), QUEUE);
     }
 
     #[test]

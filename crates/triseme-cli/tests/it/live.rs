@@ -7,12 +7,12 @@ use std::time::Duration;
 
 use crate::{root, stderr, triseme};
 
-const UTTERANCE: &str = "fixtures/grid-s1/utterances/bbal7s.TextGrid";
-const WAV: &str = "fixtures/grid-s1/audio/bbal7s.wav";
+pub(crate) const UTTERANCE: &str = "fixtures/grid-s1/utterances/bbal7s.TextGrid";
+pub(crate) const WAV: &str = "fixtures/grid-s1/audio/bbal7s.wav";
 
 /// The fixture WAV's samples as raw 16-bit little-endian PCM (it is 16 kHz mono 16-bit with a
 /// 44-byte header).
-fn pcm() -> Vec<u8> {
+pub(crate) fn pcm() -> Vec<u8> {
     let bytes = std::fs::read(root().join(WAV)).unwrap();
     assert_eq!(&bytes[36..40], b"data");
     assert_eq!(u32::from_le_bytes(bytes[24..28].try_into().unwrap()), 16_000);

@@ -6,6 +6,7 @@ mod demo;
 mod end_to_end;
 mod golden;
 mod live;
+mod live_serve;
 mod newcomer;
 mod recognize;
 mod reliability;
