@@ -229,7 +229,8 @@ pub fn live_page_html(rig_glb: &[u8], title: &str) -> Result<String, ViewError> 
     if info.morph_targets == 0 {
         return Err(ViewError::Glb {
             origin: "the .glb bytes".into(),
-            detail: "meshes[0].primitives[0] has no morph targets, and the live page moves the face by them".into(),
+            detail: "meshes[0].primitives[0] has no morph targets, and the live page moves the face by them"
+                .into(),
         });
     }
     let title = if title.trim().is_empty() { LIVE_DEFAULT_TITLE } else { title };
@@ -304,9 +305,12 @@ mod tests {
 
     #[test]
     fn inlined_scripts_cannot_end_their_element_early() {
-        for (name, text) in
-            [("three bundle", THREE_BUNDLE), ("viewer.js", VIEWER_JS), ("viewer.css", VIEWER_CSS), ("live.js", LIVE_JS)]
-        {
+        for (name, text) in [
+            ("three bundle", THREE_BUNDLE),
+            ("viewer.js", VIEWER_JS),
+            ("viewer.css", VIEWER_CSS),
+            ("live.js", LIVE_JS),
+        ] {
             let lower = text.to_ascii_lowercase();
             assert!(!lower.contains("</script"), "{name} contains </script");
             assert!(!lower.contains("</style"), "{name} contains </style");

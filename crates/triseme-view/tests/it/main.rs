@@ -3,5 +3,6 @@
 
 mod headless;
 mod inspect;
+mod live_page;
 mod mouth;
 mod page;
