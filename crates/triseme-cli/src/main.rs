@@ -8,6 +8,7 @@ mod guard;
 mod live;
 mod progress;
 mod rig;
+mod serve;
 mod values;
 
 use std::path::{Path, PathBuf};
