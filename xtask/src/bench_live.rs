@@ -19,11 +19,14 @@ use crate::workspace_root;
 
 /// Usage of `cargo xtask bench live`.
 pub const USAGE: &str = "cargo xtask bench live --model MODEL.tsm --corpus DIR [--only LIST] [--phones-dir DIR] \
-[--lookahead S] [--deadline S|none] [--recognizer-lag N] [--realtime]\n\n\
+[--lookahead S] [--deadline S|none] [--recognizer-lag N] [--guess off|tail|predict] [--average-guesses S] \
+[--no-carry-mean] [--realtime]\n\n\
 Runs `triseme live --input DIR/audio/UTT.wav` on every utterance of DIR/manifest.tsv with audio (or those in \
 LIST), with the manifest's transcript (recognition: needs the pocketsphinx feature) or the timing \
 DIR2/UTT.TextGrid of --phones-dir, and prints the pooled latency percentiles, CPU per second of audio and \
-peak memory.";
+peak memory. With recognition the files are one session: each run starts the recogniser's cepstral mean \
+where the previous one left it (`live --cmn-state`, the first from the acoustic model's), unless \
+--no-carry-mean.";
 
 /// `(utt, text)` of every manifest row (`utt frames fps nan_frames has_audio text`).
 fn manifest(path: &Path) -> Result<Vec<(String, String)>> {
@@ -53,6 +56,9 @@ pub fn run(mut args: Args) -> Result<ExitCode> {
     let lookahead = args.value("--lookahead")?.unwrap_or_else(|| "0.15".into());
     let lag = args.value("--recognizer-lag")?.unwrap_or_else(|| "10".into());
     let deadline = args.value("--deadline")?.unwrap_or_else(|| "none".into());
+    let guess = args.value("--guess")?.unwrap_or_else(|| "tail".into());
+    let average = args.value("--average-guesses")?.unwrap_or_else(|| "0.04".into());
+    let carry = !args.flag("--no-carry-mean");
     let realtime = args.flag("--realtime");
     args.finish()?;
     let root = workspace_root();
@@ -78,6 +84,10 @@ pub fn run(mut args: Args) -> Result<ExitCode> {
     };
     let work = target_dir(&root).join("xtask-bench").join("live");
     std::fs::create_dir_all(&work).with_context(|| format!("creating {}", work.display()))?;
+    let session = work.join("session.cmn");
+    if session.exists() {
+        std::fs::remove_file(&session).with_context(|| format!("removing {}", session.display()))?;
+    }
     let (mut latencies, mut audio_s, mut cpu_s, mut busy_s, mut peak_kib, mut files) =
         (Vec::new(), 0.0, 0.0, 0.0, 0.0f64, 0usize);
     let mut example = String::new();
@@ -95,6 +105,10 @@ pub fn run(mut args: Args) -> Result<ExitCode> {
             }
             None => {
                 cmd.args(["--transcript", transcript, "--recognizer-lag", &lag]);
+                cmd.args(["--guess", &guess, "--average-guesses", &average]);
+                if carry {
+                    cmd.arg("--cmn-state").arg(&session);
+                }
             }
         }
         cmd.args(["--format", "none", "--lookahead", &lookahead, "--deadline", &deadline, "--latencies"])

@@ -27,7 +27,8 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
-use triseme::stream::{Stream, StreamFrame};
+use triseme::live::{Guess, LiveStream};
+use triseme::stream::StreamFrame;
 use triseme::synth::{SynthOptions, Synthesizer};
 use triseme::{Model, Progress};
 use triseme_core::{Matrix, PhoneSegment};
@@ -87,6 +88,21 @@ pub(crate) struct LiveArgs {
     /// The recogniser's look-ahead in 10 ms frames before a phone is final.
     #[arg(long, default_value_t = 10)]
     recognizer_lag: u32,
+    /// With the recogniser: write a frame once its search is the look-ahead past it, from the
+    /// final phones plus its current guess of the rest (`tail`, the default), the guess with
+    /// the open phone lasting its mean duration and the next expected phone (`predict`), or
+    /// only once the phones a look-ahead past it are final (`off`: far later).
+    #[arg(long, value_enum, default_value = "tail")]
+    guess: GuessArg,
+    /// With guesses: each frame is the mean of the guesses of the last S seconds before it is
+    /// written (0: the last guess alone).
+    #[arg(long, default_value_t = DEFAULT_AVERAGE_GUESSES, value_parser = crate::values::non_negative)]
+    average_guesses: f64,
+    /// With the recogniser: start its cepstral mean (the microphone's calibration) from this
+    /// file if it exists, and write the mean the utterance ends with there at the end, so the
+    /// next run on the same microphone starts from it (13 numbers; see docs/live.md).
+    #[arg(long)]
+    cmn_state: Option<PathBuf>,
     /// Output frames per second (default: the corpus's).
     #[arg(long, allow_negative_numbers = true, value_parser = crate::values::positive)]
     fps: Option<f64>,
@@ -132,6 +148,27 @@ impl LiveArgs {
             inputs.push(("--latencies output", p));
         }
         Some((output, inputs))
+    }
+}
+
+/// The default `--average-guesses` (seconds).
+const DEFAULT_AVERAGE_GUESSES: f64 = 0.04;
+
+/// `--guess`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum GuessArg {
+    Off,
+    Tail,
+    Predict,
+}
+
+impl From<GuessArg> for Guess {
+    fn from(g: GuessArg) -> Guess {
+        match g {
+            GuessArg::Off => Guess::Off,
+            GuessArg::Tail => Guess::Tail,
+            GuessArg::Predict => Guess::Predict,
+        }
     }
 }
 
@@ -323,17 +360,21 @@ pub(crate) fn run(args: LiveArgs, bars: &Bars) -> Result<()> {
             bars.note(&format!("{}: {}", path.display(), read.note()));
             Phones::Timed(read.phones.into_segments().into())
         }
-        None => recogniser(args.transcript.as_deref(), args.recognizer_lag)?,
+        None => recogniser(&args)?,
     };
     let synth = Synthesizer::new(&model, args.rule)?;
     let mode = crate::commands::resolve_mode(args.synthesis, None, &synth, bars);
     let options = SynthOptions { fps: args.fps.unwrap_or(config.corpus.fps), ..SynthOptions::mode(mode) };
-    let mut stream = Stream::new(&synth, &options, Some(args.lookahead))?.with_deadline(args.deadline.0)?;
-    if matches!(phones, Phones::Timed(_)) {
-        // The timing file's own start (its first phone) is the timeline's, as for `synth`.
-    } else {
-        stream = stream.with_start(0.0)?;
-    }
+    // A timing file's own start (its first phone) is the timeline's, as for `synth`; the
+    // recogniser's is the audio's. Guesses need a recogniser: a timing file's phones are exact.
+    let (start, guess) = match &phones {
+        Phones::Timed(q) => (q.front().map_or(0.0, |p| p.start), Guess::Off),
+        #[cfg(feature = "pocketsphinx")]
+        Phones::Recognised(_) => (0.0, args.guess.into()),
+    };
+    let mut stream = LiveStream::new(&synth, &options, args.lookahead, start, guess)?
+        .with_deadline(args.deadline.0)?
+        .with_average_from(args.lookahead - args.average_guesses);
     // With a timing file, the clock the deadline reads stops at its end (no frames past it).
     let timing_end = match &phones {
         Phones::Timed(q) => q.back().map_or(0.0, |p| p.end),
@@ -412,6 +453,10 @@ pub(crate) fn run(args: LiveArgs, bars: &Bars) -> Result<()> {
             }
         }
         out.extend(stream.advance(end.min(timing_end))?);
+        #[cfg(feature = "pocketsphinx")]
+        if let Phones::Recognised(r) = &phones {
+            out.extend(stream.guess(&r.tail(), r.heard(), &r.expected())?);
+        }
         sink.write(out, &clock)?;
         busy += now.elapsed();
     }
@@ -438,6 +483,9 @@ pub(crate) fn run(args: LiveArgs, bars: &Bars) -> Result<()> {
         Phones::Recognised(r) => {
             for p in r.finish()? {
                 out.extend(stream.push(p.phoneme, p.start, p.end)?);
+            }
+            if let Some(path) = &args.cmn_state {
+                save_mean(path, r.cepstral_mean(), bars)?;
             }
         }
     }
@@ -470,11 +518,16 @@ pub(crate) fn run(args: LiveArgs, bars: &Bars) -> Result<()> {
     lat.sort_by(f64::total_cmp);
     let audio_s = clock.pushed;
     eprintln!(
-        "latency p50 {:.0} ms p95 {:.0} ms ({} clock, look-ahead {:.0} ms, deadline {}; {} frames, {:.2} s of audio, {:.3} s busy = {:.3}× real time)",
+        "latency p50 {:.0} ms p95 {:.0} ms ({} clock, look-ahead {:.0} ms, guess {}, deadline {}; {} frames, {:.2} s of audio, {:.3} s busy = {:.3}× real time)",
         percentile(&lat, 50.0),
         percentile(&lat, 95.0),
         if paced { "wall" } else { "audio" },
         args.lookahead * 1e3,
+        match guess {
+            Guess::Off => "off".to_owned(),
+            Guess::Tail => format!("tail, averaged over {:.0} ms", args.average_guesses.min(args.lookahead) * 1e3),
+            Guess::Predict => format!("predict, averaged over {:.0} ms", args.average_guesses.min(args.lookahead) * 1e3),
+        },
         args.deadline.0.map_or_else(|| "none".to_owned(), |d| format!("{:.0} ms", d * 1e3)),
         sink.frames,
         audio_s,
@@ -485,12 +538,61 @@ pub(crate) fn run(args: LiveArgs, bars: &Bars) -> Result<()> {
 }
 
 #[cfg(feature = "pocketsphinx")]
-fn recogniser(transcript: Option<&str>, lag: u32) -> Result<Phones> {
-    Ok(Phones::Recognised(Box::new(triseme::stream::Recognizer::new(transcript, lag)?)))
+fn recogniser(args: &LiveArgs) -> Result<Phones> {
+    let cepstral_mean = match &args.cmn_state {
+        Some(path) if path.exists() => Some(load_mean(path)?),
+        _ => None,
+    };
+    let options =
+        triseme::stream::RecognizerOptions { lag_frames: args.recognizer_lag, cepstral_mean, ..Default::default() };
+    Ok(Phones::Recognised(Box::new(triseme::stream::Recognizer::with_options(args.transcript.as_deref(), &options)?)))
+}
+
+/// Reads a `--cmn-state` file: 13 numbers.
+#[cfg(feature = "pocketsphinx")]
+fn load_mean(path: &std::path::Path) -> Result<Vec<f64>> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading --cmn-state {}", path.display()))?;
+    let values: Vec<f64> = text
+        .split(|c: char| c.is_whitespace() || c == ',')
+        .filter(|v| !v.is_empty())
+        .map(|v| v.parse::<f64>().map_err(|_| v.to_owned()))
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|bad| {
+            anyhow::anyhow!(
+                "{}: {bad:?} is not a number; a --cmn-state file holds the {} numbers of a cepstral mean that                  `triseme live --cmn-state` wrote (delete it to start from the acoustic model's mean)",
+                path.display(),
+                triseme::stream::CEPSTRA
+            )
+        })?;
+    if values.len() != triseme::stream::CEPSTRA || values.iter().any(|v| !v.is_finite()) {
+        bail!(
+            "{}: a --cmn-state file holds {} finite numbers, this one has {}; delete it to start from the acoustic              model's mean",
+            path.display(),
+            triseme::stream::CEPSTRA,
+            values.len()
+        );
+    }
+    Ok(values)
+}
+
+/// Writes the recogniser's final cepstral mean to `--cmn-state`, atomically.
+#[cfg(feature = "pocketsphinx")]
+fn save_mean(path: &std::path::Path, mean: Option<Vec<f64>>, bars: &Bars) -> Result<()> {
+    let Some(mean) = mean else {
+        bars.note(&format!(
+            "the recogniser did not report its cepstral mean, so {} was not updated",
+            path.display()
+        ));
+        return Ok(());
+    };
+    let text: Vec<String> = mean.iter().map(|v| format!("{v:.3}")).collect();
+    let text = format!("{}\n", text.join(" "));
+    triseme::stages::formats::atomic::write_with(path, |w| w.write_all(text.as_bytes()))
+        .with_context(|| format!("writing --cmn-state {}", path.display()))
 }
 
 #[cfg(not(feature = "pocketsphinx"))]
-fn recogniser(_transcript: Option<&str>, _lag: u32) -> Result<Phones> {
+fn recogniser(_args: &LiveArgs) -> Result<Phones> {
     bail!(
         "phones from audio need the streaming recogniser, and this build has no PocketSphinx: rebuild with \
          `cargo build --release --features pocketsphinx` (Debian: libpocketsphinx-dev pocketsphinx-en-us), or give \

@@ -848,6 +848,11 @@ impl triseme_align::Pronouncer for Cmudict {
     }
 }
 
+/// The streaming recogniser's settings and the length of its cepstral mean (feature
+/// `pocketsphinx`).
+#[cfg(feature = "pocketsphinx")]
+pub use triseme_align::{CEPSTRA, StreamOptions as RecognizerOptions};
+
 /// The PocketSphinx streaming recogniser as a phone source for a [`Stream`]: 16 kHz mono
 /// 16-bit PCM in, final timed phones out (with a transcript: incremental forced alignment;
 /// without: phone decoding).
