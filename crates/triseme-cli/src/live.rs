@@ -360,7 +360,15 @@ pub(crate) fn run(args: LiveArgs, bars: &Bars) -> Result<()> {
             bars.note(&format!("{}: {}", path.display(), read.note()));
             Phones::Timed(read.phones.into_segments().into())
         }
-        None => recogniser(&args)?,
+        None => {
+            if args.cmn_state.is_none() {
+                bars.note(
+                    "the recogniser starts from the acoustic model's cepstral mean; give --cmn-state FILE to carry \
+                     the microphone's from one run to the next (more accurate after the first, docs/live.md)",
+                );
+            }
+            recogniser(&args)?
+        }
     };
     let synth = Synthesizer::new(&model, args.rule)?;
     let mode = crate::commands::resolve_mode(args.synthesis, None, &synth, bars);
@@ -525,8 +533,10 @@ pub(crate) fn run(args: LiveArgs, bars: &Bars) -> Result<()> {
         args.lookahead * 1e3,
         match guess {
             Guess::Off => "off".to_owned(),
-            Guess::Tail => format!("tail, averaged over {:.0} ms", args.average_guesses.min(args.lookahead) * 1e3),
-            Guess::Predict => format!("predict, averaged over {:.0} ms", args.average_guesses.min(args.lookahead) * 1e3),
+            Guess::Tail =>
+                format!("tail, averaged over {:.0} ms", args.average_guesses.min(args.lookahead) * 1e3),
+            Guess::Predict =>
+                format!("predict, averaged over {:.0} ms", args.average_guesses.min(args.lookahead) * 1e3),
         },
         args.deadline.0.map_or_else(|| "none".to_owned(), |d| format!("{:.0} ms", d * 1e3)),
         sink.frames,
@@ -543,15 +553,22 @@ fn recogniser(args: &LiveArgs) -> Result<Phones> {
         Some(path) if path.exists() => Some(load_mean(path)?),
         _ => None,
     };
-    let options =
-        triseme::stream::RecognizerOptions { lag_frames: args.recognizer_lag, cepstral_mean, ..Default::default() };
-    Ok(Phones::Recognised(Box::new(triseme::stream::Recognizer::with_options(args.transcript.as_deref(), &options)?)))
+    let options = triseme::stream::RecognizerOptions {
+        lag_frames: args.recognizer_lag,
+        cepstral_mean,
+        ..Default::default()
+    };
+    Ok(Phones::Recognised(Box::new(triseme::stream::Recognizer::with_options(
+        args.transcript.as_deref(),
+        &options,
+    )?)))
 }
 
 /// Reads a `--cmn-state` file: 13 numbers.
 #[cfg(feature = "pocketsphinx")]
 fn load_mean(path: &std::path::Path) -> Result<Vec<f64>> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("reading --cmn-state {}", path.display()))?;
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading --cmn-state {}", path.display()))?;
     let values: Vec<f64> = text
         .split(|c: char| c.is_whitespace() || c == ',')
         .filter(|v| !v.is_empty())

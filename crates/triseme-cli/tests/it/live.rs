@@ -158,3 +158,46 @@ fn live_recognises_piped_pcm_with_a_transcript_before_the_input_ends() {
     assert!(lines.len() >= 70, "{} frames", lines.len());
     assert!(err.contains("latency p50 "), "{err}");
 }
+
+#[test]
+#[cfg_attr(not(feature = "pocketsphinx"), ignore = "needs pocketsphinx (build with --features pocketsphinx)")]
+fn live_guesses_frames_within_250_ms_and_carries_the_cepstral_mean_between_runs() {
+    let model = crate::end_to_end::model();
+    let dir = tempfile::tempdir().unwrap();
+    let state = dir.path().join("mic.cmn");
+    let state_s = state.to_str().unwrap();
+    let run = |extra: &[&str]| {
+        let mut args = vec!["-q", "live", model, "--input", WAV, "--transcript", "bin blue at l seven soon"];
+        args.extend_from_slice(&["--format", "none", "--cmn-state", state_s]);
+        args.extend_from_slice(extra);
+        triseme(&args)
+    };
+    let p95 = |err: &str| -> f64 {
+        let line = err.lines().find(|l| l.starts_with("latency p50")).unwrap_or_else(|| panic!("{err}"));
+        line.split(" p95 ").nth(1).and_then(|r| r.split_whitespace().next()).unwrap().parse().unwrap()
+    };
+    // First run: no state yet; the mean the utterance ended with is written.
+    let o = run(&[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let written = std::fs::read_to_string(&state).unwrap();
+    let values: Vec<f64> = written.split_whitespace().map(|v| v.parse().unwrap()).collect();
+    assert_eq!(values.len(), 13, "{written}");
+    // Guesses write every frame about a look-ahead after its audio (audio clock: unpaced input).
+    assert!(p95(&stderr(&o)) <= 250.0, "{}", stderr(&o));
+    let off = run(&["--guess", "off"]);
+    assert!(off.status.success(), "{}", stderr(&off));
+    assert!(p95(&stderr(&off)) > p95(&stderr(&o)) + 100.0, "{} / {}", stderr(&off), stderr(&o));
+    // A broken state file is refused with the file and the fix, and left as it was.
+    std::fs::write(&state, "1 2 three").unwrap();
+    let bad = run(&[]);
+    assert!(!bad.status.success());
+    let e = stderr(&bad);
+    assert!(
+        e.contains("mic.cmn") && e.contains("\"three\" is not a number") && e.contains("delete it"),
+        "{e}"
+    );
+    assert_eq!(std::fs::read_to_string(&state).unwrap(), "1 2 three");
+    std::fs::write(&state, "1 2 3").unwrap();
+    let e = stderr(&run(&[]));
+    assert!(e.contains("13 finite numbers, this one has 3"), "{e}");
+}

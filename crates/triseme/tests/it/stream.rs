@@ -148,3 +148,100 @@ fn bad_pushes_are_refused_with_a_reason() {
     let e = Stream::new(&synth, &options, Some(-1.0)).unwrap_err().to_string();
     assert!(e.contains("look-ahead"), "{e}");
 }
+
+/// A simulated recogniser on `alignment`: a 10 ms clock, the search 50 ms behind it, a phone final
+/// 100 ms after its end, and the tail (the true phones after the final ones, the last cut at the
+/// search) given to `LiveStream::guess` at every tick. Returns each frame with the search time
+/// when it was written (`None`: at finish).
+fn live(
+    synth: &Synthesizer<'_>,
+    options: &SynthOptions,
+    guess: triseme::live::Guess,
+    alignment: &Alignment,
+) -> Vec<(StreamFrame, Option<f64>)> {
+    let segs = alignment.segments();
+    let start = segs[0].start;
+    let mut s = triseme::live::LiveStream::new(synth, options, DEFAULT_LOOKAHEAD, start, guess)
+        .unwrap()
+        .with_average_from(DEFAULT_LOOKAHEAD - 0.04);
+    let (mut out, mut next) = (Vec::new(), 0);
+    let end = alignment.end();
+    let mut tick = 0usize;
+    while start + tick as f64 * 0.01 < end {
+        tick += 1;
+        let heard = (start + tick as f64 * 0.01 - 0.05).max(start);
+        while next < segs.len() && segs[next].end + 0.1 <= heard + 1e-9 {
+            out.extend(
+                s.push(segs[next].phoneme, segs[next].start, segs[next].end)
+                    .unwrap()
+                    .into_iter()
+                    .map(|f| (f, Some(heard))),
+            );
+            next += 1;
+        }
+        let tail: Vec<triseme_core::PhoneSegment> = segs[next..]
+            .iter()
+            .filter(|p| p.start < heard)
+            .map(|p| triseme_core::PhoneSegment { end: p.end.min(heard), ..*p })
+            .collect();
+        out.extend(s.guess(&tail, heard, &[]).unwrap().into_iter().map(|f| (f, Some(heard))));
+    }
+    for p in &segs[next..] {
+        out.extend(s.push(p.phoneme, p.start, p.end).unwrap().into_iter().map(|f| (f, None)));
+    }
+    out.extend(s.finish().unwrap().into_iter().map(|f| (f, None)));
+    out
+}
+
+#[test]
+fn guesses_write_each_frame_once_a_look_ahead_after_the_search_and_earlier_than_the_final_phones() {
+    let m = crate::synth::model();
+    let synth = Synthesizer::new(m, RuleKind::Quartet).unwrap();
+    let options = SynthOptions::default();
+    for name in ["bbal7s", "bgbh4n"] {
+        let utt = utterance(name);
+        let offline = synth.synthesize(&utt, &options).unwrap();
+        let c = offline.animation.coefficients.unwrap();
+        let guessed = live(&synth, &options, triseme::live::Guess::Tail, &utt);
+        let finals = live(&synth, &options, triseme::live::Guess::Off, &utt);
+        for run in [&guessed, &finals] {
+            assert_eq!(run.len(), c.rows(), "{name}: every frame once");
+            for (f, (frame, when)) in run.iter().enumerate() {
+                assert_eq!(frame.index, f, "{name}: in order");
+                if let Some(h) = when {
+                    assert!(
+                        frame.time <= h - DEFAULT_LOOKAHEAD + 1e-9,
+                        "{name}: frame {f} before its look-ahead"
+                    );
+                }
+            }
+        }
+        // The same input gives the same frames.
+        assert_eq!(
+            guessed,
+            live(&synth, &options, triseme::live::Guess::Tail, &utt),
+            "{name}: deterministic"
+        );
+        // A guessed frame is written a look-ahead after the search reaches it; with the final
+        // phones alone it waits for the phone a look-ahead past it to be final.
+        let delay = |run: &[(StreamFrame, Option<f64>)]| {
+            run.iter().map(|(f, w)| w.unwrap_or(utt.end() + 0.1) - f.time).sum::<f64>() / run.len() as f64
+        };
+        let (dg, df) = (delay(&guessed), delay(&finals));
+        assert!(dg < DEFAULT_LOOKAHEAD + 0.03, "{name}: guesses {dg:.3} s after the search");
+        assert!(df > dg + 0.05, "{name}: final phones {df:.3} s, guesses {dg:.3} s");
+        // A true tail keeps the frames close to offline synthesis (the open phone is cut at
+        // the search, so they are not equal).
+        let diff = |run: &[(StreamFrame, Option<f64>)]| -> f64 {
+            run.iter()
+                .zip(c.iter_rows())
+                .flat_map(|((f, _), r)| f.coefficients.iter().zip(r).map(|(a, b)| (a - b).powi(2)))
+                .sum()
+        };
+        let (eg, ef) = (diff(&guessed), diff(&finals));
+        // Measured: 1.14 (bbal7s) and 1.23 (bgbh4n) times the final phones' difference; mean
+        // delay 0.153 s against 0.469 and 0.450 s.
+        assert!(eg > 0.0);
+        assert!(eg < 1.5 * ef, "{name}: guesses differ from offline by {eg:.1}, final phones by {ef:.1}");
+    }
+}
