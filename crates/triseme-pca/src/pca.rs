@@ -473,15 +473,39 @@ impl LinearBasis for Pca {
         if dim == 0 {
             return Ok(out);
         }
-        let fill = |(b, block): (usize, &mut [f64])| {
-            for (c, comp) in self.components.chunks_exact(dim).take(k).enumerate() {
-                for (r, o) in block.chunks_exact_mut(dim).enumerate() {
-                    let coefficient = coefficients.row(b * BLOCK + r)[c];
-                    for (x, v) in o.iter_mut().zip(comp) {
-                        *x += coefficient * v;
+        // With the widest SIMD the CPU has (`pulp`, detected at run time): the same products
+        // and sums in the same order, so the same bits on every CPU.
+        struct Fill<'a> {
+            components: &'a [f64],
+            coefficients: &'a triseme_core::Matrix,
+            dim: usize,
+            k: usize,
+            first_row: usize,
+            block: &'a mut [f64],
+        }
+        impl pulp::WithSimd for Fill<'_> {
+            type Output = ();
+            #[inline(always)]
+            fn with_simd<S: pulp::Simd>(self, _simd: S) {
+                for (c, comp) in self.components.chunks_exact(self.dim).take(self.k).enumerate() {
+                    for (r, o) in self.block.chunks_exact_mut(self.dim).enumerate() {
+                        let coefficient = self.coefficients.row(self.first_row + r)[c];
+                        for (x, v) in o.iter_mut().zip(comp) {
+                            *x += coefficient * v;
+                        }
                     }
                 }
             }
+        }
+        let fill = |(b, block): (usize, &mut [f64])| {
+            pulp::Arch::new().dispatch(Fill {
+                components: &self.components,
+                coefficients,
+                dim,
+                k,
+                first_row: b * BLOCK,
+                block,
+            });
         };
         // Blocks are independent (each row's sums stay in component order): side by side when
         // there is enough work (a 3 s utterance of a 50-component face is ~5 M products).

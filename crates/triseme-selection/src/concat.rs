@@ -40,6 +40,7 @@ pub(crate) fn cosine(a: &[f64], b: &[f64]) -> f64 {
 /// The dot product in a fixed order: 8 lanes (lane `l` sums the coefficients `l, l + 8, …`
 /// left to right), then the lanes pairwise. Independent lanes let the compiler vectorise and
 /// hide the addition latency; the fixed order keeps it deterministic.
+#[inline(always)]
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     const L: usize = 8;
     let mut acc = [0.0f64; L];
@@ -57,6 +58,7 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// Clamps rounding into `[−1, 1]`, keeping NaN.
+#[inline(always)]
 pub(crate) fn clamp_cos(c: f64) -> f64 {
     if c.is_nan() { c } else { c.clamp(-1.0, 1.0) }
 }

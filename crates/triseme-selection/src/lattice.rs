@@ -114,6 +114,7 @@ pub struct Path {
 }
 
 /// The relative margin of every pruning comparison.
+#[inline(always)]
 pub(crate) fn margin(x: f64, r: f64) -> f64 {
     1e-9 * (1.0 + x.abs() + r)
 }
@@ -408,6 +409,39 @@ pub(crate) struct CosineJoiner {
 /// and the chunk's first failure (its position among all the nodes, its error).
 type ChunkAnswers = (Vec<(f64, usize, f64)>, usize, Option<(usize, SelectionError)>);
 
+/// One chunk of [`CosineJoiner::best_all`], run with the widest SIMD the CPU has (`pulp`, detected
+/// at run time): the same operations in the same order, so the same bits on every CPU.
+struct Chunk<'a, 'n> {
+    joiner: &'a CosineJoiner,
+    slot: usize,
+    prev: &'a [Node<'n>],
+    prev_active: &'a [usize],
+    preds: &'a [usize],
+    prev_d: &'a [f64],
+    to: &'a [Node<'n>],
+    part: &'a [usize],
+    /// The position of `part[0]` among all the nodes.
+    first: usize,
+}
+
+impl pulp::WithSimd for Chunk<'_, '_> {
+    type Output = ChunkAnswers;
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> ChunkAnswers {
+        let mut joiner = self.joiner.clone();
+        let mut local = SearchStats::default();
+        let mut answers = Vec::with_capacity(self.part.len());
+        for (e, &j) in self.part.iter().enumerate() {
+            let (prev, active, preds, d) = (self.prev, self.prev_active, self.preds, self.prev_d);
+            match joiner.best_inline(self.slot, prev, active, preds, d, &self.to[j], j, &mut local) {
+                Ok(a) => answers.push(a),
+                Err(err) => return (answers, local.evaluations, Some((self.first + e, err))),
+            }
+        }
+        (answers, local.evaluations, None)
+    }
+}
+
 /// Predecessor–node pairs in a slot below which [`CosineJoiner::best_all`] stays on the calling
 /// thread (splitting costs more than it saves).
 const PARALLEL_PAIRS: usize = 1 << 15;
@@ -433,17 +467,20 @@ impl Joiner for CosineJoiner {
         let parallel = threads >= 2 && preds.len() * nodes.len() >= PARALLEL_PAIRS;
         // One chunk per thread, or all the nodes in one chunk on the calling thread.
         let chunk = if parallel { nodes.len().div_ceil(threads) } else { nodes.len().max(1) };
+        // The loop runs with the widest SIMD the CPU has (`pulp`, detected at run time): the
+        // same operations in the same order, so the same bits on every CPU.
         let answer = |(c, part): (usize, &[usize])| -> ChunkAnswers {
-            let mut joiner = self.clone();
-            let mut local = SearchStats::default();
-            let mut answers = Vec::with_capacity(part.len());
-            for (e, &j) in part.iter().enumerate() {
-                match joiner.best(slot, prev, prev_active, preds, prev_d, &to[j], j, &mut local) {
-                    Ok(a) => answers.push(a),
-                    Err(err) => return (answers, local.evaluations, Some((c * chunk + e, err))),
-                }
-            }
-            (answers, local.evaluations, None)
+            pulp::Arch::new().dispatch(Chunk {
+                joiner: self,
+                slot,
+                prev,
+                prev_active,
+                preds,
+                prev_d,
+                to,
+                part,
+                first: c * chunk,
+            })
         };
         let parts: Vec<ChunkAnswers> = if parallel {
             nodes.par_chunks(chunk).enumerate().map(answer).collect()
@@ -462,6 +499,42 @@ impl Joiner for CosineJoiner {
     }
 
     fn begin(&mut self, prev: &[Node<'_>], prev_active: &[usize], preds: &[usize], prev_d: &[f64]) {
+        struct Begin<'a, 'n> {
+            joiner: &'a mut CosineJoiner,
+            prev: &'a [Node<'n>],
+            prev_active: &'a [usize],
+            preds: &'a [usize],
+            prev_d: &'a [f64],
+        }
+        impl pulp::WithSimd for Begin<'_, '_> {
+            type Output = ();
+            #[inline(always)]
+            fn with_simd<S: pulp::Simd>(self, _simd: S) {
+                self.joiner.begin_inline(self.prev, self.prev_active, self.preds, self.prev_d);
+            }
+        }
+        pulp::Arch::new().dispatch(Begin { joiner: self, prev, prev_active, preds, prev_d });
+    }
+
+    #[inline(always)]
+    fn best(
+        &mut self,
+        slot: usize,
+        prev: &[Node<'_>],
+        prev_active: &[usize],
+        preds: &[usize],
+        prev_d: &[f64],
+        to: &Node<'_>,
+        j: usize,
+        stats: &mut SearchStats,
+    ) -> Result<(f64, usize, f64), SelectionError> {
+        self.best_inline(slot, prev, prev_active, preds, prev_d, to, j, stats)
+    }
+}
+
+impl CosineJoiner {
+    #[inline(always)]
+    fn begin_inline(&mut self, prev: &[Node<'_>], prev_active: &[usize], preds: &[usize], prev_d: &[f64]) {
         let n = preds.len();
         self.dim = prev[prev_active[preds[0]]].join.tangent.len();
         self.head = HEAD.min(self.dim);
@@ -488,7 +561,10 @@ impl Joiner for CosineJoiner {
         self.bound.resize(n, 0.0);
     }
 
-    fn best(
+    /// [`Joiner::best`], inlined into the SIMD-dispatched loop of [`Joiner::best_all`].
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn best_inline(
         &mut self,
         slot: usize,
         prev: &[Node<'_>],

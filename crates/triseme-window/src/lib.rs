@@ -489,6 +489,7 @@ impl Adam {
         Adam { m: vec![0.0; n], v: vec![0.0; n] }
     }
 
+    #[inline(always)]
     fn step(&mut self, w: &mut [f32], g: &[f32], lr: f64, t: i32) {
         let (b1, b2, eps) = (0.9f64, 0.999f64, 1e-8f64);
         let lr_t = (lr * (1.0 - b2.powi(t)).sqrt() / (1.0 - b1.powi(t))) as f32;
@@ -529,6 +530,25 @@ impl Mlp {
     /// (tens of rows) is faster on the calling thread than split over a pool, above all on a busy
     /// machine; the bytes are the same either way.
     fn forward_with(&self, actives: &[Vec<usize>], par: Par) -> Forward {
+        struct Op<'a> {
+            net: &'a Mlp,
+            actives: &'a [Vec<usize>],
+            par: Par,
+        }
+        impl pulp::WithSimd for Op<'_> {
+            type Output = Forward;
+            #[inline(always)]
+            fn with_simd<S: pulp::Simd>(self, _simd: S) -> Forward {
+                self.net.forward_inline(self.actives, self.par)
+            }
+        }
+        pulp::Arch::new().dispatch(Op { net: self, actives, par })
+    }
+
+    /// [`Mlp::forward_with`]'s body, run with the widest SIMD the CPU has (`pulp`, detected at
+    /// run time; the same operations in the same order, so the same bits on every CPU).
+    #[inline(always)]
+    fn forward_inline(&self, actives: &[Vec<usize>], par: Par) -> Forward {
         let (h, q, n) = (self.hidden, self.spec.outputs(), actives.len());
         let mut h1 = vec![0.0f32; n * h];
         for (row, act) in h1.chunks_exact_mut(h).zip(actives) {
@@ -639,9 +659,47 @@ impl Mlp {
         adam: &mut [Adam],
         step: i32,
     ) {
+        struct Op<'a> {
+            net: &'a mut Mlp,
+            batch: &'a [usize],
+            actives: &'a [Vec<usize>],
+            ys: &'a [f32],
+            config: &'a MlpConfig,
+            adam: &'a mut [Adam],
+            step: i32,
+        }
+        impl pulp::WithSimd for Op<'_> {
+            type Output = ();
+            #[inline(always)]
+            fn with_simd<S: pulp::Simd>(self, _simd: S) {
+                self.net.train_batch_inline(
+                    self.batch,
+                    self.actives,
+                    self.ys,
+                    self.config,
+                    self.adam,
+                    self.step,
+                );
+            }
+        }
+        pulp::Arch::new().dispatch(Op { net: self, batch, actives, ys, config, adam, step });
+    }
+
+    /// [`Mlp::train_batch`]'s body, run with the widest SIMD the CPU has (as
+    /// [`Mlp::forward_inline`]).
+    #[inline(always)]
+    fn train_batch_inline(
+        &mut self,
+        batch: &[usize],
+        actives: &[Vec<usize>],
+        ys: &[f32],
+        config: &MlpConfig,
+        adam: &mut [Adam],
+        step: i32,
+    ) {
         let (h, q, n) = (self.hidden, self.spec.outputs(), batch.len());
         let acts: Vec<Vec<usize>> = batch.iter().map(|&i| actives[i].clone()).collect();
-        let fw = self.forward(&acts);
+        let fw = self.forward_inline(&acts, par());
         // δ3 = prediction − target.
         let mut d3 = fw.out;
         for (row, &i) in d3.chunks_exact_mut(q).zip(batch) {
