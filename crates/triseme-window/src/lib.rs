@@ -522,17 +522,17 @@ impl Mlp {
         if ok { Ok(()) } else { Err(WindowError::Corrupt { what: "MLP layer sizes" }) }
     }
 
-    fn forward(&self, actives: &[Vec<usize>]) -> Forward {
+    fn forward(&self, actives: &[&[usize]]) -> Forward {
         self.forward_with(actives, par())
     }
 
     /// [`Mlp::forward`] with the products' parallelism given: a prediction for one utterance
     /// (tens of rows) is faster on the calling thread than split over a pool, above all on a busy
     /// machine; the bytes are the same either way.
-    fn forward_with(&self, actives: &[Vec<usize>], par: Par) -> Forward {
+    fn forward_with(&self, actives: &[&[usize]], par: Par) -> Forward {
         struct Op<'a> {
             net: &'a Mlp,
-            actives: &'a [Vec<usize>],
+            actives: &'a [&'a [usize]],
             par: Par,
         }
         impl pulp::WithSimd for Op<'_> {
@@ -548,12 +548,12 @@ impl Mlp {
     /// [`Mlp::forward_with`]'s body, run with the widest SIMD the CPU has (`pulp`, detected at
     /// run time; the same operations in the same order, so the same bits on every CPU).
     #[inline(always)]
-    fn forward_inline(&self, actives: &[Vec<usize>], par: Par) -> Forward {
+    fn forward_inline(&self, actives: &[&[usize]], par: Par) -> Forward {
         let (h, q, n) = (self.hidden, self.spec.outputs(), actives.len());
         let mut h1 = vec![0.0f32; n * h];
         for (row, act) in h1.chunks_exact_mut(h).zip(actives) {
             row.copy_from_slice(&self.b1);
-            for &x in act {
+            for &x in *act {
                 row.iter_mut().zip(&self.w1[x * h..(x + 1) * h]).for_each(|(o, w)| *o += w);
             }
             row.iter_mut().for_each(|v| *v = v.max(0.0));
@@ -698,7 +698,7 @@ impl Mlp {
         step: i32,
     ) {
         let (h, q, n) = (self.hidden, self.spec.outputs(), batch.len());
-        let acts: Vec<Vec<usize>> = batch.iter().map(|&i| actives[i].clone()).collect();
+        let acts: Vec<&[usize]> = batch.iter().map(|&i| actives[i].as_slice()).collect();
         let fw = self.forward_inline(&acts, par());
         // δ3 = prediction − target.
         let mut d3 = fw.out;
@@ -753,7 +753,7 @@ impl Mlp {
         let mut g1 = self.w1.iter().map(|w| alpha * w * inv).collect::<Vec<f32>>();
         let mut gb1 = vec![0.0f32; h];
         for (row, act) in d1.chunks_exact(h).zip(&acts) {
-            for &x in act {
+            for &x in *act {
                 g1[x * h..(x + 1) * h].iter_mut().zip(row).for_each(|(g, d)| *g += d * inv);
             }
             gb1.iter_mut().zip(row).for_each(|(g, d)| *g += d * inv);
@@ -774,7 +774,7 @@ impl Mlp {
         let mut sum = vec![0.0f64; q];
         let mut sq = vec![0.0f64; q];
         for chunk in idx.chunks(1024) {
-            let acts: Vec<Vec<usize>> = chunk.iter().map(|&i| actives[i].clone()).collect();
+            let acts: Vec<&[usize]> = chunk.iter().map(|&i| actives[i].as_slice()).collect();
             let fw = self.forward(&acts);
             for (row, &i) in fw.out.chunks_exact(q).zip(chunk) {
                 for (c, (&p, &y)) in row.iter().zip(&ys[i * q..(i + 1) * q]).enumerate() {
@@ -806,7 +806,8 @@ impl Mlp {
             actives.push(act);
         }
         // One utterance's rows: on the calling thread (see `forward_with`).
-        let fw = self.forward_with(&actives, if actives.len() < 2048 { Par::Seq } else { par() });
+        let rows: Vec<&[usize]> = actives.iter().map(Vec::as_slice).collect();
+        let fw = self.forward_with(&rows, if actives.len() < 2048 { Par::Seq } else { par() });
         Ok(overlap_average(&self.spec, &self.standardiser, &fw.out, labels.len()))
     }
 }
