@@ -201,3 +201,54 @@ fn live_guesses_frames_within_250_ms_and_carries_the_cepstral_mean_between_runs(
     let e = stderr(&run(&[]));
     assert!(e.contains("13 finite numbers, this one has 3"), "{e}");
 }
+
+/// What `docs/live.md` scores through the library (`examples/live_eval.rs`) is what the command
+/// writes: the same recogniser options, stream and guesses, frame for frame.
+#[test]
+#[cfg_attr(not(feature = "pocketsphinx"), ignore = "needs pocketsphinx (build with --features pocketsphinx)")]
+fn live_writes_the_frames_of_the_library_live_recognition() {
+    #[cfg(feature = "pocketsphinx")]
+    {
+        let model_path = crate::end_to_end::model();
+        let text = "bin blue at l seven soon";
+        let o = triseme(&["-q", "live", model_path, "--input", WAV, "--transcript", text]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let cli: Vec<Vec<f64>> = String::from_utf8(o.stdout)
+            .unwrap()
+            .lines()
+            .map(|l| {
+                let v: serde_json::Value = serde_json::from_str(l).unwrap();
+                v["weights"].as_array().unwrap().iter().map(|w| w.as_f64().unwrap()).collect()
+            })
+            .collect();
+        let model = triseme::Model::load(&root().join(model_path)).unwrap();
+        let synth = triseme::synth::Synthesizer::new(&model, triseme::RuleKind::Quartet).unwrap();
+        assert!(synth.has_target());
+        let options = triseme::synth::SynthOptions {
+            fps: model.config().unwrap().corpus.fps,
+            ..triseme::synth::SynthOptions::mode(triseme::SynthMode::Hybrid)
+        };
+        let recognizer = triseme::stream::Recognizer::with_options(
+            Some(text),
+            &triseme::stream::RecognizerOptions::default(),
+        )
+        .unwrap();
+        let lookahead = triseme::stream::DEFAULT_LOOKAHEAD;
+        let stream = triseme::live::LiveStream::new(&synth, &options, lookahead, 0.0, triseme::live::Guess::Tail)
+            .unwrap()
+            .with_average_from(lookahead - 0.04);
+        let mut live = triseme::live::LiveRecognition::new(recognizer, stream);
+        let pcm = triseme::stream::read_wav_pcm16(&root().join(WAV)).unwrap();
+        let mut frames = Vec::new();
+        for (i, c) in pcm.chunks(160).enumerate() {
+            frames.extend(live.push(c, (i * 160 + c.len()) as f64 / 16_000.0).unwrap());
+        }
+        frames.extend(live.finish().unwrap());
+        assert_eq!(cli.len(), frames.len());
+        for (f, (a, b)) in cli.iter().zip(&frames).enumerate() {
+            assert_eq!(b.index, f);
+            let b: Vec<f64> = b.coefficients.iter().map(|&v| f64::from(v as f32)).collect();
+            assert_eq!(a, &b, "frame {f}");
+        }
+    }
+}
