@@ -234,9 +234,10 @@ fn live_writes_the_frames_of_the_library_live_recognition() {
         )
         .unwrap();
         let lookahead = triseme::stream::DEFAULT_LOOKAHEAD;
-        let stream = triseme::live::LiveStream::new(&synth, &options, lookahead, 0.0, triseme::live::Guess::Tail)
-            .unwrap()
-            .with_average_from(lookahead - 0.04);
+        let stream =
+            triseme::live::LiveStream::new(&synth, &options, lookahead, 0.0, triseme::live::Guess::Tail)
+                .unwrap()
+                .with_average_from(lookahead - 0.04);
         let mut live = triseme::live::LiveRecognition::new(recognizer, stream);
         let pcm = triseme::stream::read_wav_pcm16(&root().join(WAV)).unwrap();
         let mut frames = Vec::new();
