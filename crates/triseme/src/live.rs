@@ -10,17 +10,21 @@
 //!
 //! * the stream fed with the final phones only ([`LiveStream::push`]): its state (lattice,
 //!   filter, frozen units) is never touched by a guess;
-//! * at each [`LiveStream::guess`], a throw-away copy of that stream fed the tail, whose frames
-//!   up to `heard − lookahead` are written at once when they are not written yet. The frame is
-//!   then computed from phones that reach `lookahead` past it, as in the stream, but some of
-//!   them are the recogniser's guess.
+//! * at each [`LiveStream::guess`], a throw-away copy of that stream fed the tail. A frame not
+//!   written yet is written once `heard` is `lookahead` past it. It is computed from phones that
+//!   reach `lookahead` past it, as in the stream, but some of them are the recogniser's guess. With
+//!   [`LiveStream::with_average_from`] (`triseme live`'s default: the last 40 ms) it is the mean
+//!   of the guesses made while `heard` moved from `from` to `lookahead` past it, as a partial
+//!   path is revised from chunk to chunk.
 //!
-//! **The open phone.** The tail's last phone has a known start and phoneme but no end. Taken as
-//! ending at `heard` (what a stream does with its newest phone: as if the utterance ended
-//! there), its unit would be time-warped to too short a span and given `SIL` as its right
-//! context. With [`Guess::Predict`] it lasts at least its phoneme's mean duration in the
-//! model's database, and the phone the transcript expects next (with its mean duration) follows
-//! it, so the frames before `heard − lookahead` see the likely right context instead.
+//! The open phone, the tail's last one, is taken as ending at `heard` (as a stream does with its
+//! newest phone: as if the utterance ended there). A written frame lies a look-ahead before that
+//! end; it still depends on it through the unit chosen for the open phone, the low-pass and the
+//! target predictor's window, and, inside a long open phone (a pause), through that phone's
+//! time warping over the span heard so far.
+//! [`Guess::Predict`] instead lets the open phone last at least its phoneme's mean duration in
+//! the model's database and appends the phone the transcript expects next. That did not score
+//! better on the GRID WAVs (`docs/live.md`), so [`Guess::Tail`] is the default.
 //!
 //! A frame is written once, by whichever comes first: a guess or the final stream; later
 //! frames of the other are dropped, so the frames written are a contiguous sequence `0, 1, …`.
