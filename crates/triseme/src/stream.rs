@@ -101,7 +101,7 @@ struct Held {
 }
 
 /// A streaming synthesis (see the module docs). A clone is an independent copy of its state:
-/// [`crate::live::Speculation`] pushes guessed phones into one and throws it away.
+/// [`crate::live::LiveStream::guess`] pushes guessed phones into one and throws it away.
 #[derive(Clone)]
 pub struct Stream<'s> {
     synth: &'s Synthesizer<'s>,
