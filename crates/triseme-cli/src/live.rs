@@ -576,14 +576,16 @@ fn load_mean(path: &std::path::Path) -> Result<Vec<f64>> {
         .collect::<std::result::Result<_, _>>()
         .map_err(|bad| {
             anyhow::anyhow!(
-                "{}: {bad:?} is not a number; a --cmn-state file holds the {} numbers of a cepstral mean that                  `triseme live --cmn-state` wrote (delete it to start from the acoustic model's mean)",
+                "{}: {bad:?} is not a number; a --cmn-state file holds the {} numbers of a cepstral mean that \
+                 `triseme live --cmn-state` wrote (delete it to start from the acoustic model's mean)",
                 path.display(),
                 triseme::stream::CEPSTRA
             )
         })?;
     if values.len() != triseme::stream::CEPSTRA || values.iter().any(|v| !v.is_finite()) {
         bail!(
-            "{}: a --cmn-state file holds {} finite numbers, this one has {}; delete it to start from the acoustic              model's mean",
+            "{}: a --cmn-state file holds {} finite numbers, this one has {}; delete it to start from the acoustic \
+             model's mean",
             path.display(),
             triseme::stream::CEPSTRA,
             values.len()
