@@ -463,7 +463,9 @@ pub(crate) fn run(args: LiveArgs, bars: &Bars) -> Result<()> {
         out.extend(stream.advance(end.min(timing_end))?);
         #[cfg(feature = "pocketsphinx")]
         if let Phones::Recognised(r) = &phones {
-            out.extend(stream.guess(&r.tail(), r.heard(), &r.expected())?);
+            // Only a `predict` guess reads the transcript's expected phones.
+            let expected = if guess == Guess::Predict { r.expected() } else { Vec::new() };
+            out.extend(stream.guess(&r.tail(), r.heard(), &expected)?);
         }
         sink.write(out, &clock)?;
         busy += now.elapsed();
