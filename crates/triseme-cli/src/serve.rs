@@ -90,15 +90,7 @@ impl Server {
         let listener = TcpListener::bind(addr).with_context(|| format!("--serve {addr}: cannot listen"))?;
         let local = listener.local_addr().context("--serve: the listening address")?;
         let url = format!("http://{local}/");
-        let shared = Arc::new(Shared {
-            page: page.into_bytes(),
-            clients: Mutex::new(Vec::new()),
-            changed: Condvar::new(),
-            ended: AtomicBool::new(false),
-            viewers: AtomicU64::new(0),
-            dropped: AtomicU64::new(0),
-            open: AtomicUsize::new(0),
-        });
+        let shared = Arc::new(Shared::new(page.into_bytes()));
         let accepting = Arc::clone(&shared);
         std::thread::Builder::new()
             .name("serve".into())
@@ -159,6 +151,21 @@ impl Server {
             self.url,
             self.shared.dropped.load(Ordering::SeqCst)
         );
+    }
+}
+
+impl Shared {
+    /// Nothing connected yet, the input not ended, serving `page` at `/`.
+    fn new(page: Vec<u8>) -> Shared {
+        Shared {
+            page,
+            clients: Mutex::new(Vec::new()),
+            changed: Condvar::new(),
+            ended: AtomicBool::new(false),
+            viewers: AtomicU64::new(0),
+            dropped: AtomicU64::new(0),
+            open: AtomicUsize::new(0),
+        }
     }
 }
 
@@ -410,18 +417,7 @@ mod tests {
 
     #[test]
     fn a_client_that_does_not_read_loses_frames_and_memory_stays_bounded() {
-        let server = Server {
-            shared: Arc::new(Shared {
-                page: Vec::new(),
-                clients: Mutex::new(Vec::new()),
-                changed: Condvar::new(),
-                ended: AtomicBool::new(false),
-                viewers: AtomicU64::new(0),
-                dropped: AtomicU64::new(0),
-                open: AtomicUsize::new(0),
-            }),
-            url: String::new(),
-        };
+        let server = Server { shared: Arc::new(Shared::new(Vec::new())), url: String::new() };
         let (slow, slow_rx) = sync_channel(QUEUE);
         let (gone, gone_rx) = sync_channel(QUEUE);
         server.shared.clients.lock().unwrap().extend([Client { queue: slow }, Client { queue: gone }]);
