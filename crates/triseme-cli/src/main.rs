@@ -442,6 +442,11 @@ fn run(cli: Cli) -> Result<()> {
                 }
                 let secs: Vec<String> = report.seconds.iter().map(|(n, s)| format!("{n} {s:.2}s")).collect();
                 eprintln!("  time: {}", secs.join(", "));
+                if let Some(t) = report.target_seconds {
+                    eprintln!(
+                        "  the target predictor trained for {t:.2}s, beside the stages from the lip PCA on (\"the rest\" is its time after them)"
+                    );
+                }
             }
         }
         Command::Table1 { model, tsv, learned, stability, resamples } => {

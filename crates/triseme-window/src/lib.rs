@@ -411,6 +411,9 @@ pub struct MlpConfig {
     pub tol: f64,
     /// Share of the pairs held out for early stopping.
     pub validation: f64,
+    /// The step is multiplied by this after each epoch (1: a constant step).
+    #[serde(default = "one")]
+    pub decay: f64,
     /// Seed of every random choice.
     pub seed: u64,
 }
@@ -426,9 +429,14 @@ impl Default for MlpConfig {
             patience: 6,
             tol: 1e-4,
             validation: 0.1,
+            decay: 1.0,
             seed: 0,
         }
     }
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 /// A two-hidden-layer ReLU network from the one-hot window to the standardised output window.
@@ -499,6 +507,14 @@ impl Adam {
             *w -= lr_t * *m / (v.sqrt() + eps as f32);
         }
     }
+}
+
+/// One Adam step's settings: the step size of this epoch, the L2 penalty and the step count.
+#[derive(Clone, Copy)]
+struct Step {
+    learning_rate: f64,
+    alpha: f64,
+    count: i32,
 }
 
 /// Activations of one batch.
@@ -575,7 +591,7 @@ impl Mlp {
     /// Trains on every valid window of `seqs`.
     pub fn fit(spec: WindowSpec, seqs: &[Sequence<'_>], config: &MlpConfig) -> Result<Mlp, WindowError> {
         let all = pairs(&spec, seqs)?;
-        let checks: [(&'static str, f64, bool, &'static str); 5] = [
+        let checks: [(&'static str, f64, bool, &'static str); 6] = [
             ("hidden", config.hidden as f64, config.hidden >= 1, "at least 1"),
             ("batch", config.batch as f64, config.batch >= 1, "at least 1"),
             ("alpha", config.alpha, config.alpha.is_finite() && config.alpha >= 0.0, "finite, >= 0"),
@@ -586,6 +602,7 @@ impl Mlp {
                 "finite, > 0",
             ),
             ("validation", config.validation, (0.0..0.5).contains(&config.validation), "in [0, 0.5)"),
+            ("decay", config.decay, config.decay > 0.0 && config.decay <= 1.0, "in (0, 1]"),
         ];
         if let Some((name, value, _, expected)) = checks.into_iter().find(|c| !c.2) {
             return Err(WindowError::Parameter { name, value, expected });
@@ -623,12 +640,15 @@ impl Mlp {
         let mut best: Option<(f64, Mlp)> = None;
         let mut stale = 0;
         let mut step = 0;
+        let mut learning_rate = config.learning_rate;
         for _epoch in 0..config.max_epochs {
             train.shuffle(&mut rng);
             for batch in train.chunks(config.batch) {
                 step += 1;
-                net.train_batch(batch, &actives, &ys, config, &mut adam, step);
+                let at = Step { learning_rate, alpha: config.alpha, count: step };
+                net.train_batch(batch, &actives, &ys, at, &mut adam);
             }
+            learning_rate *= config.decay;
             let r2 = if val.is_empty() { 0.0 } else { net.r2(&val, &actives, &ys) };
             net.validation_r2.push(r2);
             let improved = best.as_ref().is_none_or(|(b, _)| r2 > b + config.tol);
@@ -655,34 +675,25 @@ impl Mlp {
         batch: &[usize],
         actives: &[Vec<usize>],
         ys: &[f32],
-        config: &MlpConfig,
+        step: Step,
         adam: &mut [Adam],
-        step: i32,
     ) {
         struct Op<'a> {
             net: &'a mut Mlp,
             batch: &'a [usize],
             actives: &'a [Vec<usize>],
             ys: &'a [f32],
-            config: &'a MlpConfig,
+            step: Step,
             adam: &'a mut [Adam],
-            step: i32,
         }
         impl pulp::WithSimd for Op<'_> {
             type Output = ();
             #[inline(always)]
             fn with_simd<S: pulp::Simd>(self, _simd: S) {
-                self.net.train_batch_inline(
-                    self.batch,
-                    self.actives,
-                    self.ys,
-                    self.config,
-                    self.adam,
-                    self.step,
-                );
+                self.net.train_batch_inline(self.batch, self.actives, self.ys, self.step, self.adam);
             }
         }
-        pulp::Arch::new().dispatch(Op { net: self, batch, actives, ys, config, adam, step });
+        pulp::Arch::new().dispatch(Op { net: self, batch, actives, ys, step, adam });
     }
 
     /// [`Mlp::train_batch`]'s body, run with the widest SIMD the CPU has (as
@@ -693,9 +704,8 @@ impl Mlp {
         batch: &[usize],
         actives: &[Vec<usize>],
         ys: &[f32],
-        config: &MlpConfig,
+        step: Step,
         adam: &mut [Adam],
-        step: i32,
     ) {
         let (h, q, n) = (self.hidden, self.spec.outputs(), batch.len());
         let acts: Vec<&[usize]> = batch.iter().map(|&i| actives[i].as_slice()).collect();
@@ -706,7 +716,7 @@ impl Mlp {
             row.iter_mut().zip(&ys[i * q..(i + 1) * q]).for_each(|(p, y)| *p -= y);
         }
         let inv = 1.0 / n as f32;
-        let alpha = config.alpha as f32;
+        let alpha = step.alpha as f32;
         // Gradients of layer 3.
         let mut g3 = self.w3.iter().map(|w| alpha * w * inv).collect::<Vec<f32>>();
         matmul(rm_mut(&mut g3, h, q), Accum::Add, rm(&fw.h2, n, h).transpose(), rm(&d3, n, q), inv, par());
@@ -758,13 +768,13 @@ impl Mlp {
             }
             gb1.iter_mut().zip(row).for_each(|(g, d)| *g += d * inv);
         }
-        let lr = config.learning_rate;
-        adam[0].step(&mut self.w1, &g1, lr, step);
-        adam[1].step(&mut self.b1, &gb1, lr, step);
-        adam[2].step(&mut self.w2, &g2, lr, step);
-        adam[3].step(&mut self.b2, &gb2, lr, step);
-        adam[4].step(&mut self.w3, &g3, lr, step);
-        adam[5].step(&mut self.b3, &gb3, lr, step);
+        let (lr, t) = (step.learning_rate, step.count);
+        adam[0].step(&mut self.w1, &g1, lr, t);
+        adam[1].step(&mut self.b1, &gb1, lr, t);
+        adam[2].step(&mut self.w2, &g2, lr, t);
+        adam[3].step(&mut self.b2, &gb2, lr, t);
+        adam[4].step(&mut self.w3, &g3, lr, t);
+        adam[5].step(&mut self.b3, &gb3, lr, t);
     }
 
     /// Mean over output columns of R² on the pairs `idx` (scikit-learn's `uniform_average`).

@@ -59,8 +59,11 @@ pub struct BuildReport {
     pub triphones: usize,
     /// The target predictor trained (`mlp`, `ridge`), if any.
     pub target: Option<String>,
-    /// Seconds per stage.
+    /// Seconds per stage, one after the other (they add up to the build's time).
     pub seconds: Vec<(&'static str, f64)>,
+    /// Wall seconds the target predictor trained, beside the stages after the face PCA
+    /// (`None` without one).
+    pub target_seconds: Option<f64>,
 }
 
 /// The indices of a configured landmark set, checked against the point count.
@@ -223,22 +226,28 @@ pub(crate) fn build_with(
     let mut ctx = Ctx { corpus, config, stages, progress, report, clock: Instant::now() };
     let reg = register(&mut ctx)?;
     let face = face_model(&mut ctx, &reg)?;
-    let lips = lip_model(&mut ctx, &reg)?;
-    let offsets = reg.offsets();
-    let manifold = manifold(&mut ctx, &lips)?;
-    ctx.progress.stage("viseme model", None);
-    let visemes = viseme_samples(&ctx, &reg, &offsets, &lips, &manifold);
-    let coded = viseme_model(&mut ctx, &manifold, &visemes)?;
-    let cluster_means = cluster_means(&visemes, &face);
-    ctx.lap("viseme model");
-    let phone_means = phone_means(&ctx, &face);
-    let expressions = expressions(&ctx, &reg, &face)?;
     let db = triphone_db(&mut ctx, &face)?;
-    let triangles = topology(&ctx)?;
-    // Phone durations for synthesis from text.
-    let timed: Vec<(triseme_core::Alignment, Option<Vec<triseme_core::WordSegment>>)> =
-        corpus.utterances.iter().map(|u| (u.phones.clone(), u.words.clone())).collect();
-    let durations = triseme_lexicon::DurationModel::fit(&timed)?;
+    // The target predictor needs only the triphone database, so it trains beside the stages from
+    // the lip PCA on (issue 17): those are mostly serial and leave the second core idle. Its
+    // members train each in order on its own data, so the weights do not depend on what runs
+    // beside them; the progress of the stage shows once the other stages are done.
+    let gate = TargetGate::default();
+    let (paper, target) = rayon::join(
+        || paper_stages(&mut ctx, &reg, &face),
+        || {
+            let start = Instant::now();
+            train_target(&db, config, progress, &gate).map(|t| t.map(|t| (t, start.elapsed().as_secs_f64())))
+        },
+    );
+    let paper = paper?;
+    gate.open(progress, target_members(config));
+    let (target, target_seconds) = target?.unzip();
+    ctx.report.target_seconds = target_seconds;
+    ctx.lap("target predictor (the rest)");
+    let PaperStages { lips, manifold, visemes, coded, expressions, triangles, durations } = paper;
+    let cluster_means = cluster_means(&visemes, &face);
+    let phone_means = phone_means(&ctx, &face);
+    ctx.report.target = target.as_ref().map(|_| format!("{:?}", config.target.kind).to_lowercase());
 
     let model = Model {
         config_toml: config.to_toml(),
@@ -267,11 +276,39 @@ pub(crate) fn build_with(
         db,
         expressions,
         durations,
-        target: None,
+        target,
     };
-    let model = train_target(model, config, progress, &mut ctx.report)?;
-    ctx.lap("target predictor");
     Ok((model, ctx.report))
+}
+
+/// What the stages after the face PCA give, besides the target predictor.
+struct PaperStages {
+    lips: LipModel,
+    manifold: Manifold,
+    visemes: VisemeSamples,
+    coded: VisemeModel,
+    expressions: Vec<triseme_animation::Expression>,
+    triangles: Option<Vec<[u32; 3]>>,
+    durations: triseme_lexicon::DurationModel,
+}
+
+/// The stages from the lip PCA on: lip model, thinning and LLE, viseme samples and model,
+/// expressions, topology, and the duration model for synthesis from text.
+fn paper_stages(ctx: &mut Ctx<'_>, reg: &RegisteredCorpus, face: &FaceModel) -> Result<PaperStages, Error> {
+    let lips = lip_model(ctx, reg)?;
+    let offsets = reg.offsets();
+    let manifold = manifold(ctx, &lips)?;
+    ctx.progress.stage("viseme model", None);
+    let visemes = viseme_samples(ctx, reg, &offsets, &lips, &manifold);
+    let coded = viseme_model(ctx, &manifold, &visemes)?;
+    ctx.lap("viseme model");
+    let expressions = expressions(ctx, reg, face)?;
+    let triangles = topology(ctx)?;
+    // Phone durations for synthesis from text.
+    let timed: Vec<(triseme_core::Alignment, Option<Vec<triseme_core::WordSegment>>)> =
+        ctx.corpus.utterances.iter().map(|u| (u.phones.clone(), u.words.clone())).collect();
+    let durations = triseme_lexicon::DurationModel::fit(&timed)?;
+    Ok(PaperStages { lips, manifold, visemes, coded, expressions, triangles, durations })
 }
 
 /// Registration: the reference from every utterance, then each utterance aligned onto it, with
@@ -730,18 +767,13 @@ fn topology(ctx: &Ctx<'_>) -> Result<Option<Vec<[u32; 3]>>, Error> {
     }
 }
 
-/// Trains the `[target]` predictor of guided synthesis on the model's own recordings.
-fn train_target(
-    mut model: Model,
-    config: &BuildConfig,
-    progress: &dyn Progress,
-    report: &mut BuildReport,
-) -> Result<Model, Error> {
+/// The members of the `[target]` predictor the build trains.
+fn target_kinds(config: &BuildConfig) -> Vec<crate::window::WindowKind> {
     use crate::config::TargetKind;
-    use crate::window::{self, WindowKind};
+    use crate::window::WindowKind;
     let t = &config.target;
-    let kinds: Vec<WindowKind> = match t.kind {
-        TargetKind::None => return Ok(model),
+    match t.kind {
+        TargetKind::None => Vec::new(),
         TargetKind::Ridge => vec![WindowKind::Ridge { input_frames: t.input_frames }],
         TargetKind::Mlp => std::iter::once(t.input_frames)
             .chain(t.extra_input_frames.iter().copied())
@@ -753,33 +785,75 @@ fn train_target(
                     alpha: t.alpha,
                     max_epochs: t.max_epochs,
                     seed,
-                    // 3× the default step and patience 2 (issue 17): the validation R² peaks
-                    // after 3–5 epochs instead of 5–9 and as high (docs/benchmarks.md).
-                    learning_rate: 3e-3,
-                    patience: 2,
+                    learning_rate: t.learning_rate,
+                    patience: t.patience,
+                    batch: t.batch,
+                    decay: t.decay,
                     ..triseme_window::MlpConfig::default()
                 },
             })
             .collect(),
-    };
-    progress.stage("target predictor", Some(kinds.len() as u64));
+    }
+}
+
+fn target_members(config: &BuildConfig) -> u64 {
+    target_kinds(config).len() as u64
+}
+
+/// Holds back the target predictor's progress while other stages show theirs: members that
+/// finish before [`TargetGate::open`] are counted, and shown when it opens.
+#[derive(Default)]
+struct TargetGate {
+    state: std::sync::Mutex<(bool, u64)>,
+}
+
+impl TargetGate {
+    fn done(&self, progress: &dyn Progress) {
+        let mut s = self.state.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        if s.0 {
+            progress.advance(1);
+        } else {
+            s.1 += 1;
+        }
+    }
+
+    fn open(&self, progress: &dyn Progress, members: u64) {
+        let mut s = self.state.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        if members > 0 {
+            progress.stage("target predictor", Some(members));
+            progress.advance(s.1);
+        }
+        *s = (true, 0);
+    }
+}
+
+/// Trains the `[target]` predictor of guided synthesis on the triphone database's recordings
+/// (`None` for `kind = "none"`).
+fn train_target(
+    db: &TriphoneDb,
+    config: &BuildConfig,
+    progress: &dyn Progress,
+    gate: &TargetGate,
+) -> Result<Option<triseme_window::WindowModel>, Error> {
+    let kinds = target_kinds(config);
+    if kinds.is_empty() {
+        return Ok(None);
+    }
     // The ensemble's members are independent (each has its own seed): they train side by side,
     // each in order on its own data, so the weights do not depend on the thread count.
     let mut trained = kinds
         .par_iter()
         .map(|&kind| {
-            let member = window::train(&model, kind);
-            progress.advance(1);
+            let member = crate::window::train_on(db, kind);
+            gate.done(progress);
             member
         })
         .collect::<Result<Vec<_>, Error>>()?;
-    report.target = Some(format!("{:?}", t.kind).to_lowercase());
-    model.target = Some(if trained.len() == 1 {
+    Ok(Some(if trained.len() == 1 {
         trained.pop().expect("one")
     } else {
         triseme_window::WindowModel::Ensemble(trained)
-    });
-    Ok(model)
+    }))
 }
 
 /// Median over frames and stable landmarks of the image-plane (x, y) distance to the

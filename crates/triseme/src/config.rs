@@ -276,6 +276,35 @@ pub struct TargetConfig {
     pub seeds: usize,
     /// At most this many epochs per MLP.
     pub max_epochs: usize,
+    /// Adam's step size. Like the three keys below, left out of the configuration text at its
+    /// default, so bundles built before these keys existed keep their bytes.
+    #[serde(skip_serializing_if = "is_default_step")]
+    pub learning_rate: f64,
+    /// Stop an MLP after this many epochs without a gain in validation R².
+    #[serde(skip_serializing_if = "is_default_patience")]
+    pub patience: usize,
+    /// Mini-batch size.
+    #[serde(skip_serializing_if = "is_default_batch")]
+    pub batch: usize,
+    /// The step is multiplied by this after each epoch (1: a constant step).
+    #[serde(skip_serializing_if = "is_default_decay")]
+    pub decay: f64,
+}
+
+fn is_default_step(v: &f64) -> bool {
+    *v == TargetConfig::default().learning_rate
+}
+
+fn is_default_patience(v: &usize) -> bool {
+    *v == TargetConfig::default().patience
+}
+
+fn is_default_batch(v: &usize) -> bool {
+    *v == TargetConfig::default().batch
+}
+
+fn is_default_decay(v: &f64) -> bool {
+    *v == TargetConfig::default().decay
 }
 
 /// `target.kind`.
@@ -304,7 +333,16 @@ impl Default for TargetConfig {
             hidden: 256,
             alpha: 1e-1,
             seeds: 2,
+            // Early stopping (patience 2) ends each MLP after 6–9 epochs on GRID. Capped at 5
+            // epochs the build is ~25 % cheaper but the synthesis worse (issue 17,
+            // docs/benchmarks.md), so the cap stays off.
             max_epochs: 60,
+            // 3× scikit-learn's step and patience 2 (issue 17): the validation R² peaks after 3–5
+            // epochs instead of 5–9 and as high.
+            learning_rate: 3e-3,
+            patience: 2,
+            batch: 256,
+            decay: 1.0,
         }
     }
 }
@@ -582,6 +620,18 @@ impl BuildConfig {
         }
         if t.max_epochs == 0 || t.max_epochs > 1000 {
             return invalid("target.max_epochs", t.max_epochs.to_string(), "must be 1..=1000");
+        }
+        if !(t.learning_rate.is_finite() && t.learning_rate > 0.0 && t.learning_rate <= 1.0) {
+            return invalid("target.learning_rate", t.learning_rate.to_string(), "must be in (0, 1]");
+        }
+        if t.patience == 0 || t.patience > 1000 {
+            return invalid("target.patience", t.patience.to_string(), "must be 1..=1000");
+        }
+        if !(t.decay > 0.0 && t.decay <= 1.0) {
+            return invalid("target.decay", t.decay.to_string(), "must be in (0, 1]");
+        }
+        if t.batch == 0 || t.batch > 65536 {
+            return invalid("target.batch", t.batch.to_string(), "must be 1..=65536");
         }
         if !(self.viseme.weighting_exponent.is_finite() && self.viseme.weighting_exponent >= 0.0) {
             return invalid(

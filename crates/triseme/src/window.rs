@@ -8,6 +8,7 @@
 
 use serde::{Deserialize, Serialize};
 use triseme_core::{Alignment, Matrix, Phoneme};
+use triseme_selection::TriphoneDb;
 use triseme_window::{MlpConfig, Ridge, Sequence, WindowModel, WindowSpec};
 
 use crate::{Error, Model};
@@ -71,7 +72,11 @@ pub fn frame_labels(alignment: &Alignment, start: f64, fps: f64, frames: usize) 
 
 /// Trains `kind` on every utterance of `model`'s triphone database.
 pub fn train(model: &Model, kind: WindowKind) -> Result<WindowModel, Error> {
-    let db = &model.db;
+    train_on(&model.db, kind)
+}
+
+/// Trains `kind` on every utterance of a triphone database.
+pub fn train_on(db: &TriphoneDb, kind: WindowKind) -> Result<WindowModel, Error> {
     let labels: Vec<Vec<u16>> =
         db.utterances().iter().map(|u| frame_labels(u.alignment(), 0.0, u.fps(), u.frames())).collect();
     let seqs: Vec<Sequence<'_>> = db

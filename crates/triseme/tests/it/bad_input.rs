@@ -776,3 +776,24 @@ fn the_doc_table_quotes_every_message() {
     let missing: Vec<&str> = EXPECTED.iter().filter(|(_, m)| !doc.contains(m)).map(|(r, _)| *r).collect();
     assert!(missing.is_empty(), "rows missing from docs/bad-input.md: {missing:?}");
 }
+
+#[test]
+fn the_documented_configuration_is_the_default_and_the_target_schedule_keys_are_checked() {
+    // docs/config.md's example lists every key with its default: parsed (without the repeatable
+    // [[expression]] example), it is the default configuration.
+    let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/config.md")).unwrap();
+    let block = doc.split("```toml\n").nth(1).and_then(|b| b.split("```").next()).expect("a toml block");
+    let block = block.split("[[expression]]").next().unwrap();
+    let parsed = BuildConfig::parse(block, "docs/config.md").unwrap();
+    assert_eq!(parsed, BuildConfig::default(), "docs/config.md's values differ from the code's defaults");
+    for (key, value, expected) in [
+        ("learning_rate", "0.0", "(0, 1]"),
+        ("patience", "0", "1..=1000"),
+        ("batch", "0", "1..=65536"),
+        ("decay", "1.5", "(0, 1]"),
+    ] {
+        let e =
+            BuildConfig::parse(&format!("[target]\n{key} = {value}\n"), "t.toml").unwrap_err().to_string();
+        assert!(e.contains(&format!("target.{key}")) && e.contains(expected), "{e}");
+    }
+}
