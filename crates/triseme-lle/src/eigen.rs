@@ -11,6 +11,8 @@
 //! After convergence the result is verified independently (orthonormality, residuals,
 //! orthogonality to the constant vector) and a failure is an error, never a silent result.
 
+use std::time::Instant;
+
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::matmul::matmul;
 use faer::sparse::linalg::cholesky::{
@@ -31,8 +33,22 @@ pub(crate) trait Precond: Sync {
     fn apply(&self, r: &[f64], b: usize, out: &mut [f64]) -> Result<(), LleError>;
 }
 
+/// Parallelism of the numeric factorisation (the one faer call with enough work per task).
 fn par() -> Par {
     Par::rayon(0)
+}
+
+/// Parallelism of the dense block products (`n × ≤ 36` blocks) and of the factor's solves.
+///
+/// Sequential on purpose: the products are a few MFlop each, and faer's supernodal solve walks
+/// the supernodes one after the other, handing every small per-supernode product to the pool.
+/// With `Par::rayon` the fork/join overhead and gemm's spinning workers (which also steal the
+/// cores from our own rayon loops, e.g. `Csr::mul_block`) cost more than they gain: on the
+/// 10,733 GRID lip vectors the five 12-column solves took 0.17 s with `Par::rayon` and 0.08 s
+/// sequential, the products of the same run 0.04 s and 0.02 s. faer gives the same bytes
+/// either way (checked on the GRID lips and the 8,000-point star set).
+fn dense_par() -> Par {
+    Par::Seq
 }
 
 fn rm(x: &[f64], n: usize, b: usize) -> MatRef<'_, f64> {
@@ -48,7 +64,7 @@ pub(crate) fn gram(x: &[f64], p: usize, y: &[f64], q: usize) -> Mat<f64> {
     let n = x.len() / p.max(1);
     let mut g = Mat::<f64>::zeros(p, q);
     if p > 0 && q > 0 {
-        matmul(g.as_mut(), Accum::Replace, rm(x, n, p).transpose(), rm(y, n, q), 1.0, par());
+        matmul(g.as_mut(), Accum::Replace, rm(x, n, p).transpose(), rm(y, n, q), 1.0, dense_par());
     }
     g
 }
@@ -59,7 +75,7 @@ pub(crate) fn times(x: &[f64], p: usize, c: MatRef<'_, f64>) -> Vec<f64> {
     let q = c.ncols();
     let mut out = vec![0.0; n * q];
     if p > 0 && q > 0 {
-        matmul(rm_mut(&mut out, n, q), Accum::Replace, rm(x, n, p), c, 1.0, par());
+        matmul(rm_mut(&mut out, n, q), Accum::Replace, rm(x, n, p), c, 1.0, dense_par());
     }
     out
 }
@@ -201,6 +217,10 @@ pub(crate) fn lobpcg(
     let mut theta = theta;
     let mut p: Option<(Vec<f64>, usize)> = None;
     let mut worst = f64::INFINITY;
+    let trace = std::env::var_os("TRISEME_LLE_TRACE").is_some();
+    // Time split for the trace: solves, orthonormalisation, products with M.
+    let mut split = [0.0f64; 3];
+    let start = Instant::now();
     for iter in 0..opts.max_iter {
         // Residuals R = AX − X Θ.
         let mut r = ax.clone();
@@ -212,14 +232,26 @@ pub(crate) fn lobpcg(
         let rnorm = column_norms(&r, b);
         worst = (0..d).map(|j| rnorm[j] / theta[j].abs().max(floor)).fold(0.0, f64::max);
         let converged = (0..d).all(|j| rnorm[j] <= opts.tol * theta[j].abs() + floor);
-        if std::env::var_os("TRISEME_LLE_TRACE").is_some() {
+        if trace {
             eprintln!("lobpcg it {iter} worst {worst:e} theta {:?}", &theta[..d]);
         }
         if converged {
+            if trace {
+                let total = start.elapsed().as_secs_f64();
+                eprintln!(
+                    "lobpcg {iter} iterations {total:.4}s: solves {:.4}s, orthonormalisation {:.4}s, products with M {:.4}s, rest {:.4}s",
+                    split[0],
+                    split[1],
+                    split[2],
+                    total - split.iter().sum::<f64>()
+                );
+            }
             return finish(m, x, b, d, iter, floor, opts.tol);
         }
         let mut w = vec![0.0; n * b];
+        let t = Instant::now();
         precond.apply(&r, b, &mut w)?;
+        split[0] += t.elapsed().as_secs_f64();
         if w.iter().any(|v| !v.is_finite()) {
             return Err(LleError::Numerical { stage: "preconditioner", detail: "non-finite output".into() });
         }
@@ -232,10 +264,14 @@ pub(crate) fn lobpcg(
             Some((pp, pb)) => hcat(&[(&x, b), (&w, b), (pp, *pb)]),
             None => hcat(&[(&x, b), (&w, b)]),
         };
+        let t = Instant::now();
         ms = svqb(&mut s, ms, 1e-12)?;
         ms = svqb(&mut s, ms, 1e-12)?;
+        split[1] += t.elapsed().as_secs_f64();
+        let t = Instant::now();
         let mut as_ = vec![0.0; n * ms];
         m.mul_block(&s, ms, &mut as_);
+        split[2] += t.elapsed().as_secs_f64();
         let (th, cfull) = rayleigh_ritz(&s, &as_, ms, ms)?;
         let cx = cfull.as_ref().subcols(0, b);
         let xn = times(&s, ms, cx);
@@ -447,13 +483,13 @@ impl Precond for CholeskyPrecond<'_> {
                 rhs[(i, j)] = r[i * b + j];
             }
         }
-        let req = self.symbolic.solve_in_place_scratch::<f64>(b, par());
+        let req = self.symbolic.solve_in_place_scratch::<f64>(b, dense_par());
         let mut mem = MemBuffer::try_new(req)
             .map_err(|_| LleError::Numerical { stage: "Cholesky solve", detail: "out of memory".into() })?;
         LltRef::new(self.symbolic, &self.values).solve_in_place_with_conj(
             Conj::No,
             rhs.as_mut(),
-            par(),
+            dense_par(),
             MemStack::new(&mut mem),
         );
         for i in 0..n {
