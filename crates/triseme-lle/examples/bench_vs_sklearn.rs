@@ -3,7 +3,7 @@
 //! ```text
 //! cargo run --release -p triseme-lle --example bench_vs_sklearn -- [--sizes 2k,17k,50k,200k,1m]
 //!     [--runs 3] [--sklearn auto|never|force] [--out DIR] [--seed 42] [--noise 0.01]
-//!     [--input POINTS.npy]
+//!     [--input POINTS.npy] [--dim 8] [--branches 5]
 //! ```
 //!
 //! With `--input`, the points come from that N × D NPY file (f64 or f32, C order) instead of
@@ -16,6 +16,13 @@
 //! 200k). It prints our time, scikit-learn's time, the ratio, the cosines of the principal
 //! angles between the two centred embeddings, and our peak memory (`VmHWM`). Each size runs in
 //! a fresh child process so that the peak memory is that size's own.
+//!
+//! It also times both sides as whole processes on the same NPY file (wall time from spawn to
+//! exit, as seen by this parent): ours is this example's child reading the file, fitting once
+//! (cold: thread pool start-up and first-touch page faults included) and writing the embedding;
+//! scikit-learn's is `scripts/sklearn_lle.py` (interpreter start, imports, reading, one
+//! `fit_transform`, writing). `--dim` and `--branches` change the star's ambient dimension and
+//! branch count (`StarConfig::dim`, `StarConfig::branches`).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -48,9 +55,14 @@ fn main() {
     let out = PathBuf::from(arg(&args, "--out").unwrap_or_else(|| "target/bench-lle".into()));
     std::fs::create_dir_all(&out).expect("create output directory");
     let input = arg(&args, "--input");
+    let shape: (Option<usize>, Option<usize>) = (
+        arg(&args, "--dim").map(|s| s.parse().expect("dim")),
+        arg(&args, "--branches").map(|s| s.parse().expect("branches")),
+    );
     if let Some(n) = arg(&args, "--only") {
         let runs: usize = arg(&args, "--runs").map_or(3, |s| s.parse().expect("runs"));
-        run_one(parse_size(&n), runs, seed, noise, &out, input.as_deref());
+        let copy = !args.iter().any(|a| a == "--process");
+        run_one(parse_size(&n), runs, seed, noise, shape, &out, input.as_deref(), copy);
         return;
     }
     let sizes: Vec<usize> = match &input {
@@ -69,14 +81,20 @@ fn main() {
     let exe = std::env::current_exe().expect("current exe");
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scripts/sklearn_lle.py");
     println!(
-        "{:>8} {:>10} {:>10} {:>8} {:>10}  {:<14} cosines (ours vs sklearn)",
-        "N", "ours s", "sklearn s", "ratio", "peak MiB", "solver"
+        "{:>8} {:>10} {:>10} {:>8} {:>10}  {:<14} {:>11} {:>11} {:>10}  cosines (ours vs sklearn)",
+        "N", "ours s", "sklearn s", "ratio", "peak MiB", "solver", "ours proc", "sklearn proc", "proc ratio"
     );
+    let shape_args: Vec<String> = [("--dim", shape.0), ("--branches", shape.1)]
+        .iter()
+        .filter_map(|(k, v)| v.map(|v| [k.to_string(), v.to_string()]))
+        .flatten()
+        .collect();
     for n in sizes {
         let child = Command::new(&exe)
             .args(["--only", &n.to_string(), "--runs", &runs, "--seed", &seed.to_string()])
             .args(["--noise", &noise.to_string(), "--out", out.to_str().expect("utf-8 path")])
             .args(input.iter().flat_map(|p| ["--input".to_string(), p.clone()]))
+            .args(&shape_args)
             .output()
             .expect("run child");
         let text = String::from_utf8_lossy(&child.stdout).to_string();
@@ -89,19 +107,49 @@ fn main() {
         let (ours, peak_kib, solver) = (f[1].parse::<f64>().unwrap(), f[2].parse::<f64>().unwrap(), f[3]);
         let input = out.join(format!("star-{n}.npy"));
         let ours_path = out.join(format!("ours-{n}.npy"));
+        // Our whole process on the same file: read, one cold fit, write.
+        let proc_dir = out.join("process");
+        std::fs::create_dir_all(&proc_dir).expect("create process directory");
+        let t = Instant::now();
+        let o = Command::new(&exe)
+            .args([
+                "--only",
+                &n.to_string(),
+                "--runs",
+                "1",
+                "--process",
+                "--out",
+                proc_dir.to_str().expect("utf-8 path"),
+            ])
+            .arg("--input")
+            .arg(&input)
+            .output()
+            .expect("run child on the file");
+        let ours_proc = t.elapsed().as_secs_f64();
+        assert!(
+            o.status.success(),
+            "child on {} failed: {}",
+            input.display(),
+            String::from_utf8_lossy(&o.stderr)
+        );
         let (mut sk_s, mut ratio, mut cos) = ("-".to_string(), "-".to_string(), String::new());
+        let (mut sk_proc, mut proc_ratio) = ("-".to_string(), "-".to_string());
         if have_sklearn && (n <= 50_000 || mode == "force") {
             let sk_out = out.join(format!("sklearn-{n}.npy"));
+            let t = Instant::now();
             let o = Command::new("python3")
                 .arg(&script)
                 .arg(&input)
                 .arg(&sk_out)
                 .output()
                 .expect("run scikit-learn");
+            let sk_wall = t.elapsed().as_secs_f64();
             let line = String::from_utf8_lossy(&o.stdout).to_string();
             if let Some(secs) = json_number(&line, "seconds") {
                 sk_s = format!("{secs:.3}");
                 ratio = format!("{:.1}x", secs / ours);
+                sk_proc = format!("{sk_wall:.3}");
+                proc_ratio = format!("{:.1}x", sk_wall / ours_proc);
                 let a = read_npy(&ours_path);
                 let b = read_npy(&sk_out);
                 let c = compare::principal_cosines(&a, &b).expect("principal angles");
@@ -111,20 +159,40 @@ fn main() {
                 eprintln!("{}", String::from_utf8_lossy(&o.stderr));
             }
         }
-        println!("{n:>8} {ours:>10.3} {sk_s:>10} {ratio:>8} {:>10.0}  {solver:<14} {cos}", peak_kib / 1024.0);
+        println!(
+            "{n:>8} {ours:>10.3} {sk_s:>10} {ratio:>8} {:>10.0}  {solver:<14} {ours_proc:>11.3} {sk_proc:>11} {proc_ratio:>10}  {cos}",
+            peak_kib / 1024.0
+        );
     }
 }
 
-fn run_one(n: usize, runs: usize, seed: u64, noise: f64, out: &Path, input: Option<&str>) {
+fn run_one(
+    n: usize,
+    runs: usize,
+    seed: u64,
+    noise: f64,
+    shape: (Option<usize>, Option<usize>),
+    out: &Path,
+    input: Option<&str>,
+    copy: bool,
+) {
     let points = match input {
         Some(path) => read_npy(Path::new(path)),
         None => {
             let mut cfg = StarConfig::new(n, seed);
             cfg.noise = noise;
+            if let Some(dim) = shape.0 {
+                cfg.dim = dim;
+            }
+            if let Some(branches) = shape.1 {
+                cfg.branches = branches;
+            }
             star::points(&cfg).expect("star config")
         }
     };
-    write_npy(&out.join(format!("star-{n}.npy")), &points);
+    if copy {
+        write_npy(&out.join(format!("star-{n}.npy")), &points);
+    }
     let lle = LleParams::default().validate().expect("default parameters");
     let runs = if n <= 50_000 { runs.max(1) } else { 1 };
     let mut times = Vec::new();

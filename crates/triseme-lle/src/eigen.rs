@@ -16,7 +16,8 @@ use std::time::Instant;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::matmul::matmul;
 use faer::sparse::linalg::cholesky::{
-    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering, factorize_symbolic_cholesky,
+    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
+    factorize_symbolic_cholesky,
 };
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Accum, Conj, Mat, MatMut, MatRef, Par, Side};
@@ -33,9 +34,18 @@ pub(crate) trait Precond: Sync {
     fn apply(&self, r: &[f64], b: usize, out: &mut [f64]) -> Result<(), LleError>;
 }
 
-/// Parallelism of the numeric factorisation (the one faer call with enough work per task).
-fn par() -> Par {
-    Par::rayon(0)
+/// Numeric factorisations above this many multiply-adds run on all cores, lighter ones on one.
+///
+/// faer parallelises inside the dense work of each supernode; for a light factor the pieces are
+/// small and the fork/join costs more than it gains. Measured, interleaved runs: the GRID lip
+/// vectors (7.9e9 multiply-adds) factor in 0.22–0.34 s sequentially against 0.33–0.98 s with
+/// `Par::rayon` on the shared 2-core machine; the 17,000-point star sets (1.9e10–3.9e10) and
+/// 30,000 points (1.9e11) stay parallel. Bytes are the same either way.
+const PARALLEL_FACTOR_FLOPS: f64 = 1.5e10;
+
+/// Parallelism of the numeric factorisation of `symbolic` (see [`PARALLEL_FACTOR_FLOPS`]).
+fn factor_par(symbolic: &SymbolicCholesky<usize>) -> Par {
+    if factor_flops(symbolic) > PARALLEL_FACTOR_FLOPS { Par::rayon(0) } else { Par::Seq }
 }
 
 /// Parallelism of the dense block products (`n × ≤ 36` blocks) and of the factor's solves.
@@ -427,7 +437,26 @@ fn lower_csc(m: &Csr, shift: f64) -> (Vec<usize>, Vec<usize>, Vec<f64>) {
     (col_ptr, row_idx, vals)
 }
 
-/// Symbolic analysis only: the number of non-zeros the Cholesky factor of `m` would have.
+/// Multiply-adds of the numeric factorisation a symbolic analysis implies (supernodal: the
+/// dense work of every supernode, relaxation zeros included; simplicial: `Σ c_j²/2` over its
+/// column counts).
+pub(crate) fn factor_flops(s: &SymbolicCholesky<usize>) -> f64 {
+    match s.raw() {
+        SymbolicCholeskyRaw::Supernodal(s) => (0..s.n_supernodes())
+            .map(|i| {
+                let w = (s.supernode_end()[i] - s.supernode_begin()[i]) as f64;
+                let h = (s.col_ptr_for_row_idx()[i + 1] - s.col_ptr_for_row_idx()[i]) as f64;
+                w * w * w / 3.0 + w * w * h + w * h * h
+            })
+            .sum(),
+        SymbolicCholeskyRaw::Simplicial(s) => {
+            let cp = s.col_ptr();
+            (0..s.ncols()).map(|j| ((cp[j + 1] - cp[j]) as f64).powi(2) / 2.0).sum()
+        }
+    }
+}
+
+/// Symbolic analysis only (AMD ordering): the structure of the Cholesky factor of `m`.
 pub(crate) fn symbolic_factor(m: &Csr) -> Result<SymbolicCholesky<usize>, LleError> {
     let (col_ptr, row_idx, _) = lower_csc(m, 0.0);
     let sym = SymbolicSparseColMatRef::new_checked(m.n, m.n, &col_ptr, None, &row_idx);
@@ -451,7 +480,8 @@ impl<'a> CholeskyPrecond<'a> {
             detail: format!("cannot allocate {} factor values", symbolic.len_val()),
         })?;
         values.resize(symbolic.len_val(), 0.0);
-        let req = symbolic.factorize_numeric_llt_scratch::<f64>(par(), Default::default());
+        let par = factor_par(symbolic);
+        let req = symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default());
         let mut mem = MemBuffer::try_new(req).map_err(|_| LleError::Numerical {
             stage: "Cholesky",
             detail: "out of memory for workspace".into(),
@@ -462,7 +492,7 @@ impl<'a> CholeskyPrecond<'a> {
                 a,
                 Side::Lower,
                 Default::default(),
-                par(),
+                par,
                 MemStack::new(&mut mem),
                 Default::default(),
             )

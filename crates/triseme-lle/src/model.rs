@@ -272,7 +272,9 @@ pub(crate) fn build_graph(points: &Matrix, k: usize, reg: f64) -> Result<Graph, 
     let t0 = Instant::now();
     let n = points.rows();
     let index = KnnIndex::new(points)?;
+    let tb = t0.elapsed().as_secs_f64();
     let neighbours = index.neighbours_of_all(points, k);
+    let tq = t0.elapsed().as_secs_f64();
     // A point whose k-th neighbour is at distance 0 sits in a clump of > k exact duplicates.
     if let Some(row) = (0..n).into_par_iter().find_first(|&i| {
         let last = neighbours[i * k + k - 1] as usize;
@@ -292,8 +294,17 @@ pub(crate) fn build_graph(points: &Matrix, k: usize, reg: f64) -> Result<Graph, 
         })
     })?;
     weights::check_finite(&w, k)?;
+    let tw = t1.elapsed().as_secs_f64();
     let m = sparse::cost_matrix(n, k, &neighbours, &w);
     let t2 = Instant::now();
+    if std::env::var_os("TRISEME_LLE_TRACE").is_some() {
+        eprintln!(
+            "graph: k-d tree {tb:.4}s, k-NN queries {:.4}s, checks {:.4}s, weights {tw:.4}s, assembly of M {:.4}s",
+            tq - tb,
+            (t1 - t0).as_secs_f64() - tq,
+            (t2 - t1).as_secs_f64() - tw
+        );
+    }
     Ok(Graph { index, m, seconds: [(t1 - t0).as_secs_f64(), (t2 - t1).as_secs_f64()] })
 }
 
@@ -346,7 +357,12 @@ impl Lle {
             let t2 = Instant::now();
             let symbolic = eigen::symbolic_factor(&graph.m)?;
             if trace {
-                eprintln!("symbolic {:.3}s nnz {}", t2.elapsed().as_secs_f64(), symbolic.len_val());
+                eprintln!(
+                    "symbolic {:.3}s nnz {} multiply-adds {:.3e}",
+                    t2.elapsed().as_secs_f64(),
+                    symbolic.len_val(),
+                    eigen::factor_flops(&symbolic)
+                );
             }
             if p.solver == EigenSolver::Direct || symbolic.len_val() <= p.max_factor_nnz {
                 let (res, solver) = direct_solve(&graph.m, symbolic, p.dim, opts)?;
