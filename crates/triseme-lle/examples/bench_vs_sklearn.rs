@@ -62,7 +62,7 @@ fn main() {
     if let Some(n) = arg(&args, "--only") {
         let runs: usize = arg(&args, "--runs").map_or(3, |s| s.parse().expect("runs"));
         let copy = !args.iter().any(|a| a == "--process");
-        run_one(parse_size(&n), runs, seed, noise, shape, &out, input.as_deref(), copy);
+        run_one(parse_size(&n), runs, &StarArgs { seed, noise, shape }, &out, input.as_deref(), copy);
         return;
     }
     let sizes: Vec<usize> = match &input {
@@ -166,16 +166,16 @@ fn main() {
     }
 }
 
-fn run_one(
-    n: usize,
-    runs: usize,
+/// What the star generator is given besides the size.
+struct StarArgs {
     seed: u64,
     noise: f64,
+    /// `StarConfig::dim` and `StarConfig::branches` when given.
     shape: (Option<usize>, Option<usize>),
-    out: &Path,
-    input: Option<&str>,
-    copy: bool,
-) {
+}
+
+fn run_one(n: usize, runs: usize, star_args: &StarArgs, out: &Path, input: Option<&str>, copy: bool) {
+    let StarArgs { seed, noise, shape } = *star_args;
     let points = match input {
         Some(path) => read_npy(Path::new(path)),
         None => {
