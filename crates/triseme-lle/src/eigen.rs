@@ -38,7 +38,7 @@ pub(crate) trait Precond: Sync {
 ///
 /// faer parallelises inside the dense work of each supernode; for a light factor the pieces are
 /// small and the fork/join costs more than it gains. Measured, interleaved runs: the GRID lip
-/// vectors (7.9e9 multiply-adds) factor in 0.22–0.34 s sequentially against 0.33–0.98 s with
+/// vectors (7.9e9 multiply-adds) factor in 0.20–0.41 s sequentially against 0.29–0.98 s with
 /// `Par::rayon` on the shared 2-core machine; the 17,000-point star sets (1.9e10–3.9e10) and
 /// 30,000 points (1.9e11) stay parallel. Bytes are the same either way.
 const PARALLEL_FACTOR_FLOPS: f64 = 1.5e10;
