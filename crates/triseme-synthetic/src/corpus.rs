@@ -365,6 +365,98 @@ fn displacement_fields(cfg: &CorpusConfig) -> Vec<Vec<[f64; 3]>> {
         .collect()
 }
 
+/// A slow drift of the head over one utterance: rotation about z and y, translation and
+/// scale, each from its start value to its end value.
+#[derive(Debug, Clone, Copy)]
+struct HeadMotion {
+    rz: [f64; 2],
+    ry: [f64; 2],
+    tx: [f64; 2],
+    ty: [f64; 2],
+    sc: [f64; 2],
+}
+
+fn head_motion(cfg: &CorpusConfig, rng: &mut ChaCha8Rng) -> HeadMotion {
+    if cfg.head_motion {
+        HeadMotion {
+            rz: [gauss(rng) * 0.02, gauss(rng) * 0.02],
+            ry: [gauss(rng) * 0.03, gauss(rng) * 0.03],
+            tx: [gauss(rng) * 3.0, gauss(rng) * 3.0],
+            ty: [gauss(rng) * 3.0, gauss(rng) * 3.0],
+            sc: [1.0 + gauss(rng) * 0.02, 1.0 + gauss(rng) * 0.02],
+        }
+    } else {
+        HeadMotion { rz: [0.0; 2], ry: [0.0; 2], tx: [0.0; 2], ty: [0.0; 2], sc: [1.0; 2] }
+    }
+}
+
+/// The landmark data (`frames × points × 3`, GRID's convention) of one utterance: the mouth
+/// on its star path between the onset targets, the rare-branch bumps, the head motion and the
+/// measurement noise `noise()` (one standard normal per coordinate, in order).
+#[allow(clippy::too_many_arguments)]
+fn render(
+    cfg: &CorpusConfig,
+    fields: &[Vec<[f64; 3]>],
+    alignment: &Alignment,
+    segments: &[PhoneSegment],
+    targets: &[StarPoint],
+    rare: &[Option<f64>],
+    head: HeadMotion,
+    frames: usize,
+    duration: f64,
+    mut noise: impl FnMut() -> f64,
+) -> Vec<f32> {
+    let HeadMotion { rz, ry, tx, ty, sc } = head;
+    let points = cfg.base_face.len();
+    let mut data = Vec::with_capacity(frames * points * 3);
+    for f in 0..frames {
+        let time = (f as f64 + 0.5) / cfg.fps;
+        let i = alignment.index_at(time).unwrap_or(segments.len() - 1);
+        let seg = segments[i];
+        let u = (time - seg.start) / (seg.end - seg.start);
+        let here = targets[i];
+        let next = targets.get(i + 1).copied().unwrap_or(CENTRE);
+        let mut sp = path(here, next, u);
+        if let Some(amp) = rare[i] {
+            // A bump along the rare branch, centred in the silence, leaving and rejoining
+            // the centre; the onset targets are untouched.
+            let bump = (PI * ((u - 0.2) / 0.6).clamp(0.0, 1.0)).sin().powi(2) * amp;
+            if bump > sp.position {
+                sp = StarPoint { branch: 4, position: bump, mix: [0.0; 5] };
+            }
+        }
+        let w = if duration > 0.0 { time / duration } else { 0.0 };
+        let lerp = |a: [f64; 2]| a[0] + (a[1] - a[0]) * w;
+        let (rot_z, rot_y, dx, dy, s) = (lerp(rz), lerp(ry), lerp(tx), lerp(ty), lerp(sc));
+        let (cy, sy) = (rot_y.cos(), rot_y.sin());
+        let (cz, sz) = (rot_z.cos(), rot_z.sin());
+        let ppc = cfg.pixels_per_cm * s;
+        for (vi, v) in cfg.base_face.iter().enumerate() {
+            let mut d = fields[sp.branch][vi];
+            for (j, m) in sp.mix.iter().enumerate() {
+                if *m != 0.0 {
+                    for k in 0..3 {
+                        d[k] += m * fields[j][vi][k];
+                    }
+                }
+            }
+            let p = [v[0] + d[0] * sp.position, v[1] + d[1] * sp.position, v[2] + d[2] * sp.position];
+            // Rotate (about y, then z), scale, project to pixels.
+            let x1 = cy * p[0] + sy * p[2];
+            let z1 = -sy * p[0] + cy * p[2];
+            let x2 = cz * x1 - sz * p[1];
+            let y2 = sz * x1 + cz * p[1];
+            let px = 180.0 + dx + ppc * x2 + cfg.noise_px * noise();
+            let py = 160.0 + dy - ppc * y2 + cfg.noise_px * noise();
+            let pz = -ppc * z1 + cfg.noise_px * noise();
+            data.push((px / 360.0) as f32);
+            data.push((py / 288.0) as f32);
+            data.push((pz / 360.0) as f32);
+        }
+    }
+    data
+}
+
 /// Generates the corpus.
 pub fn generate(cfg: &CorpusConfig) -> Result<Vec<SyntheticUtterance>, CorpusError> {
     let inventory = cfg.validate()?;
@@ -450,68 +542,193 @@ pub fn generate(cfg: &CorpusConfig) -> Result<Vec<SyntheticUtterance>, CorpusErr
             })
             .collect();
 
-        // Head motion: a slow drift of rotation (about z and y), translation and scale.
-        let (rz, ry, tx, ty, sc) = if cfg.head_motion {
-            (
-                [gauss(&mut rng) * 0.02, gauss(&mut rng) * 0.02],
-                [gauss(&mut rng) * 0.03, gauss(&mut rng) * 0.03],
-                [gauss(&mut rng) * 3.0, gauss(&mut rng) * 3.0],
-                [gauss(&mut rng) * 3.0, gauss(&mut rng) * 3.0],
-                [1.0 + gauss(&mut rng) * 0.02, 1.0 + gauss(&mut rng) * 0.02],
-            )
-        } else {
-            ([0.0; 2], [0.0; 2], [0.0; 2], [0.0; 2], [1.0; 2])
-        };
-
+        let head = head_motion(cfg, &mut rng);
+        let data =
+            render(cfg, &fields, &alignment, &segments, &targets, &rare, head, frames, duration, || {
+                gauss(&mut rng)
+            });
         let points = cfg.base_face.len();
-        let mut data = Vec::with_capacity(frames * points * 3);
-        for f in 0..frames {
-            let time = (f as f64 + 0.5) / cfg.fps;
-            let i = alignment.index_at(time).unwrap_or(phones.len() - 1);
-            let seg = segments[i];
-            let u = (time - seg.start) / (seg.end - seg.start);
-            let here = targets[i];
-            let next = targets.get(i + 1).copied().unwrap_or(CENTRE);
-            let mut sp = path(here, next, u);
-            if let Some(amp) = rare[i] {
-                // A bump along the rare branch, centred in the silence, leaving and rejoining
-                // the centre; the onset targets are untouched.
-                let bump = (PI * ((u - 0.2) / 0.6).clamp(0.0, 1.0)).sin().powi(2) * amp;
-                if bump > sp.position {
-                    sp = StarPoint { branch: 4, position: bump, mix: [0.0; 5] };
-                }
-            }
-            let w = if duration > 0.0 { time / duration } else { 0.0 };
-            let lerp = |a: [f64; 2]| a[0] + (a[1] - a[0]) * w;
-            let (rot_z, rot_y, dx, dy, s) = (lerp(rz), lerp(ry), lerp(tx), lerp(ty), lerp(sc));
-            for (vi, v) in cfg.base_face.iter().enumerate() {
-                let mut d = fields[sp.branch][vi];
-                for (j, m) in sp.mix.iter().enumerate() {
-                    if *m != 0.0 {
-                        for k in 0..3 {
-                            d[k] += m * fields[j][vi][k];
-                        }
-                    }
-                }
-                let p = [v[0] + d[0] * sp.position, v[1] + d[1] * sp.position, v[2] + d[2] * sp.position];
-                // Rotate (about y, then z), scale, project to pixels.
-                let (cy, sy) = (rot_y.cos(), rot_y.sin());
-                let (cz, sz) = (rot_z.cos(), rot_z.sin());
-                let x1 = cy * p[0] + sy * p[2];
-                let z1 = -sy * p[0] + cy * p[2];
-                let x2 = cz * x1 - sz * p[1];
-                let y2 = sz * x1 + cz * p[1];
-                let ppc = cfg.pixels_per_cm * s;
-                let px = 180.0 + dx + ppc * x2 + cfg.noise_px * gauss(&mut rng);
-                let py = 160.0 + dy - ppc * y2 + cfg.noise_px * gauss(&mut rng);
-                let pz = -ppc * z1 + cfg.noise_px * gauss(&mut rng);
-                data.push((px / 360.0) as f32);
-                data.push((py / 288.0) as f32);
-                data.push((pz / 360.0) as f32);
-            }
-        }
         let landmarks = LandmarkSeq::new(frames, points, data).expect("frames × points × 3 values");
         out.push(SyntheticUtterance { name: format!("syn{u:04}"), landmarks, phones: alignment });
     }
     Ok(out)
+}
+
+/// A corpus generated one utterance at a time, for corpora too large to hold (issue 17's
+/// 1M-frame benchmark): utterance `i` is a pure function of `(cfg.seed, i)`, drawn from its own
+/// `ChaCha8Rng` stream (`set_stream(i)`), so any utterance can be regenerated on every pass
+/// over the corpus, in any order and on any thread, and gives the same bytes.
+///
+/// The statistics are [`generate`]'s (12–20 phones between silences, silences 0.3–0.9 s, 10 %
+/// of phones 30 ms and the rest 60–180 ms, the planted quartets, the rare fifth branch, head
+/// motion, noise) with two differences that make utterances independent: the phones of an
+/// utterance come from a deck of the inventory shuffled for that utterance alone, and each
+/// onset's branch is drawn with the planted fractions as probabilities instead of by exact
+/// quotas over the corpus (so the fractions hold on average, which a large corpus needs).
+/// [`CorpusConfig::utterances`] is not used: the caller says which indices exist.
+#[derive(Debug, Clone)]
+pub struct Streamed {
+    cfg: CorpusConfig,
+    inventory: Vec<Phoneme>,
+    speakers: Vec<Phoneme>,
+    fractions: Vec<[f64; 4]>,
+    fields: Vec<Vec<[f64; 3]>>,
+}
+
+/// One utterance's phones and length, before its landmarks are generated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Planned {
+    /// The phone alignment (ends with the last frame).
+    pub phones: Alignment,
+    /// Frames.
+    pub frames: usize,
+}
+
+/// Standard normals by Box–Muller, both values of each pair used.
+struct Normals {
+    spare: Option<f64>,
+}
+
+impl Normals {
+    fn next(&mut self, rng: &mut ChaCha8Rng) -> f64 {
+        if let Some(v) = self.spare.take() {
+            return v;
+        }
+        let u1: f64 = rng.random::<f64>().max(1e-300);
+        let u2: f64 = rng.random();
+        let r = (-2.0 * u1.ln()).sqrt();
+        let (s, c) = (2.0 * PI * u2).sin_cos();
+        self.spare = Some(r * s);
+        r * c
+    }
+}
+
+impl Streamed {
+    /// Checks `cfg` and precomputes what every utterance shares (the displacement fields).
+    pub fn new(cfg: &CorpusConfig) -> Result<Streamed, CorpusError> {
+        let inventory = cfg.validate()?;
+        let mut speakers = inventory.clone();
+        speakers.push(Phoneme::SIL);
+        let raw: Vec<[f64; 4]> = speakers
+            .iter()
+            .map(|&p| raw_fractions(cfg.table.get(p).map_or([0; 4], |q| q.digits())))
+            .collect();
+        let scale = raw.iter().map(|f| f.iter().sum::<f64>()).fold(0.0, f64::max);
+        let fractions = raw.iter().map(|f| f.map(|x| if scale > 0.0 { x / scale } else { 0.0 })).collect();
+        let fields = displacement_fields(cfg);
+        Ok(Streamed { cfg: cfg.clone(), inventory, speakers, fractions, fields })
+    }
+
+    /// The generator's configuration.
+    pub fn config(&self) -> &CorpusConfig {
+        &self.cfg
+    }
+
+    /// Landmarks per frame.
+    pub fn points(&self) -> usize {
+        self.cfg.base_face.len()
+    }
+
+    /// The utterance name of index `i`: `syn0000000`, ….
+    pub fn name(i: usize) -> String {
+        format!("syn{i:07}")
+    }
+
+    /// The phones and timing of utterance `index`, cut after `max_frames` frames when given
+    /// (the phones that start after the cut are dropped, the last one ends at the cut). The
+    /// generator state after drawing them, for [`Streamed::utterance`].
+    fn draw(&self, index: usize, max_frames: Option<usize>) -> (ChaCha8Rng, Vec<PhoneSegment>, usize, f64) {
+        let cfg = &self.cfg;
+        let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+        rng.set_stream(index as u64);
+        let n = rng.random_range(cfg.phones.0..=cfg.phones.1);
+        let mut phones = vec![Phoneme::SIL];
+        let mut deck: Vec<Phoneme> = Vec::new();
+        for _ in 0..n {
+            if deck.is_empty() {
+                deck = self.inventory.clone();
+                deck.shuffle(&mut rng);
+            }
+            let mut p = deck.pop().expect("refilled above");
+            if phones.last() == Some(&p) {
+                // Only at a refill: the previous deck's last phone came up first again.
+                deck.insert(0, p);
+                p = deck.pop().expect("just put back");
+            }
+            phones.push(p);
+        }
+        phones.push(Phoneme::SIL);
+        let (mut segments, mut frames, mut duration) = timed_segments(&phones, cfg.fps, &mut rng);
+        if let Some(cap) = max_frames.filter(|&c| c >= 1 && c < frames) {
+            let cut = cap as f64 / cfg.fps;
+            segments.retain(|s| s.start < cut);
+            if let Some(last) = segments.last_mut() {
+                last.end = cut;
+            }
+            (frames, duration) = (cap, cut);
+        }
+        (rng, segments, frames, duration)
+    }
+
+    /// The phones and length of utterance `index` (cheap: no landmarks are generated).
+    pub fn plan(&self, index: usize, max_frames: Option<usize>) -> Planned {
+        let (_, segments, frames, _) = self.draw(index, max_frames);
+        Planned { phones: Alignment::new(segments).expect("generated segments are contiguous"), frames }
+    }
+
+    /// Utterance `index` (named [`Streamed::name`]), cut after `max_frames` frames when given:
+    /// the same bytes for the same configuration, index and cut.
+    pub fn utterance(&self, index: usize, max_frames: Option<usize>) -> SyntheticUtterance {
+        let cfg = &self.cfg;
+        let (mut rng, segments, frames, duration) = self.draw(index, max_frames);
+        let alignment = Alignment::new(segments.clone()).expect("generated segments are contiguous");
+        let mut targets: Vec<StarPoint> = Vec::with_capacity(segments.len());
+        for seg in &segments {
+            let s = self.speakers.iter().position(|&x| x == seg.phoneme).expect("inventory or SIL");
+            let f = self.fractions[s];
+            let centre_share = (1.0 - f.iter().sum::<f64>()).max(0.0);
+            let shares = [f[0], f[1], f[2], f[3], centre_share];
+            let total: f64 = shares.iter().sum();
+            let mut u = rng.random::<f64>() * total;
+            let mut pick = 4;
+            for (j, &w) in shares.iter().enumerate() {
+                if u < w {
+                    pick = j;
+                    break;
+                }
+                u -= w;
+            }
+            targets.push(if pick == 4 {
+                CENTRE
+            } else {
+                let mut mix = [0.0; 5];
+                for (j, m) in mix.iter_mut().enumerate() {
+                    if j != pick {
+                        *m = cfg.thickness * gauss(&mut rng);
+                    }
+                }
+                StarPoint {
+                    branch: pick,
+                    position: (1.0 + cfg.target_jitter * gauss(&mut rng)).max(0.5),
+                    mix,
+                }
+            });
+        }
+        let rare: Vec<Option<f64>> = segments
+            .iter()
+            .enumerate()
+            .map(|(i, s)| {
+                (s.phoneme.is_silence() && i > 0 && rng.random::<f64>() < cfg.rare_visit)
+                    .then(|| rng.random_range(0.5..1.0))
+            })
+            .collect();
+        let head = head_motion(cfg, &mut rng);
+        let mut normals = Normals { spare: None };
+        let data =
+            render(cfg, &self.fields, &alignment, &segments, &targets, &rare, head, frames, duration, || {
+                normals.next(&mut rng)
+            });
+        let landmarks = LandmarkSeq::new(frames, self.points(), data).expect("frames × points × 3 values");
+        SyntheticUtterance { name: Streamed::name(index), landmarks, phones: alignment }
+    }
 }

@@ -99,3 +99,23 @@ fn invalid_configs_are_errors() {
     cfg.table = [(Phoneme::SIL, Quartet::PIT)].into_iter().collect();
     assert!(matches!(generate(&cfg), Err(CorpusError::InvalidParameter { name: "table", .. })));
 }
+
+#[test]
+fn a_streamed_utterance_depends_on_the_seed_and_its_index_alone() {
+    use triseme_synthetic::corpus::Streamed;
+    let s = Streamed::new(&config(3)).unwrap();
+    let (a, b) = (s.utterance(5, None), s.utterance(2, None));
+    assert_eq!(Streamed::new(&config(3)).unwrap().utterance(5, None), a, "regenerated in another order");
+    assert_ne!(a.landmarks, b.landmarks);
+    assert_ne!(Streamed::new(&config(4)).unwrap().utterance(5, None).landmarks, a.landmarks);
+    let plan = s.plan(5, None);
+    assert_eq!((plan.phones.clone(), plan.frames), (a.phones.clone(), a.landmarks.frames()));
+    assert!((a.phones.end() - a.landmarks.frames() as f64 / 25.0).abs() < 1e-9);
+    assert!(a.landmarks.as_slice().iter().all(|v| v.is_finite()));
+    // A cut keeps the first frames' phones and ends the alignment with the last kept frame.
+    let cut = s.utterance(5, Some(10));
+    assert_eq!(cut.landmarks.frames(), 10);
+    assert_eq!(s.plan(5, Some(10)).frames, 10);
+    assert!((cut.phones.end() - 0.4).abs() < 1e-12);
+    assert_eq!(cut.phones.segments()[0].phoneme, a.phones.segments()[0].phoneme);
+}
