@@ -6,11 +6,12 @@
 //! (first frame of each phone, at its kept representative's LLE coordinates) → star axes and
 //! quartets → table completed by fallbacks → cluster means → triphone database.
 
+use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::time::Instant;
 
 use rayon::prelude::*;
-use triseme_core::{Embedded, Embedding, Matrix, Phoneme, Registered, VisemeTable};
+use triseme_core::{Embedded, Embedding, LandmarkSeq, Matrix, Phoneme, Registered, VisemeTable};
 use triseme_lle::LleParams;
 use triseme_pca::{Pca, PcaParams};
 use triseme_registration::{RegionSpec, Registrar, RegistrationConfig};
@@ -25,6 +26,7 @@ use crate::config::{BranchFinder, BuildConfig, LandmarkSet, StarSpace, Threshold
 use crate::corpus::Corpus;
 use crate::model::{LleSummary, Model, QuartetSource, ThinningSummary};
 use crate::progress::Progress;
+use crate::source::CorpusSource;
 
 /// Numbers worth reporting about a build (what `triseme build` prints).
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -81,14 +83,6 @@ fn list_frames(frames: &[usize]) -> String {
     }
 }
 
-fn gather(frame: &[f32], region: &[usize]) -> Vec<f64> {
-    let mut v = Vec::with_capacity(3 * region.len());
-    for &i in region {
-        v.extend(frame[3 * i..3 * i + 3].iter().map(|&x| f64::from(x)));
-    }
-    v
-}
-
 fn frame_is_valid(frame: &[f32]) -> bool {
     frame.iter().all(|v| v.is_finite())
 }
@@ -96,7 +90,7 @@ fn frame_is_valid(frame: &[f32]) -> bool {
 /// The state one build threads through its stages: the inputs, the report being filled and the
 /// stage clock.
 struct Ctx<'a> {
-    corpus: &'a Corpus,
+    corpus: &'a dyn CorpusSource,
     config: &'a BuildConfig,
     stages: &'a Stages<'a>,
     progress: &'a dyn Progress,
@@ -116,41 +110,48 @@ impl Ctx<'_> {
     }
 }
 
-/// The registered corpus: every utterance aligned onto the reference.
+/// What the build keeps of the registered corpus: per-utterance counts and flags, the sums and
+/// samples the later stages need, never every registered frame (see [`register`]).
 struct RegisteredCorpus {
     registrar: Registrar,
-    registered: Vec<Registered>,
+    /// Per utterance: its frame count.
+    frames: Vec<usize>,
     /// Per utterance: every frame could be filled (the others stay out of the model).
     usable: Vec<bool>,
+    /// Per utterance and frame: every coordinate of the registered frame is finite.
+    valid: Vec<Vec<bool>>,
+    /// Valid frames in the corpus.
+    valid_count: usize,
+    /// Sum over the valid frames of the registered frame (f64, in corpus order).
+    face_sum: Vec<f64>,
+    /// The face region's rows (f32, as registered) of every frame of every utterance with a
+    /// valid or usable frame, when they fit [`Stages::face_rows_budget`]; else `None` and the
+    /// face PCA registers the corpus again (two more passes).
+    face_rows: Option<Vec<Option<Vec<f32>>>>,
+    face_region: Vec<usize>,
+    /// The lip region's rows (f32) of every frame of the usable utterances, in order.
+    lip_rows: Vec<f32>,
+    lip_region: Vec<usize>,
+    /// The registered frames of the utterances `[[expression]]` marks.
+    marked: BTreeMap<usize, LandmarkSeq>,
+    /// Without kept face rows: the face region of every `speculative_every`-th valid frame
+    /// (f64), which are the face PCA's samples when its subsampling step turns out to be that
+    /// (`pca.subsample`, else the step's cap of 100, which every corpus of at least
+    /// 1000 × `pca.components` valid frames has), saving a pass.
+    speculative: Vec<Vec<f64>>,
+    speculative_every: usize,
 }
 
 impl RegisteredCorpus {
-    /// Every valid frame of every utterance, in order.
-    fn valid_frames(&self) -> impl Iterator<Item = &[f32]> {
-        self.registered
-            .iter()
-            .flat_map(|r| (0..r.frames.frames()).map(move |t| r.frames.frame(t)))
-            .filter(|f| frame_is_valid(f))
-    }
-
-    /// Every frame of the usable utterances, in order.
-    fn usable_frames(&self) -> impl Iterator<Item = &[f32]> {
-        self.registered
-            .iter()
-            .zip(&self.usable)
-            .filter(|(_, ok)| **ok)
-            .flat_map(|(r, _)| (0..r.frames.frames()).map(move |t| r.frames.frame(t)))
-    }
-
-    /// Where each usable utterance's frames start in the concatenated sample list of
-    /// [`RegisteredCorpus::usable_frames`] (`usize::MAX` for the others).
+    /// Where each usable utterance's frames start in the concatenated sample list of the usable
+    /// utterances' frames (`usize::MAX` for the others).
     fn offsets(&self) -> Vec<usize> {
-        let mut offsets = vec![usize::MAX; self.registered.len()];
+        let mut offsets = vec![usize::MAX; self.frames.len()];
         let mut next = 0usize;
-        for (i, r) in self.registered.iter().enumerate() {
+        for (i, &n) in self.frames.iter().enumerate() {
             if self.usable[i] {
                 offsets[i] = next;
-                next += r.frames.frames();
+                next += n;
             }
         }
         offsets
@@ -208,22 +209,33 @@ pub fn build(
     build_with(corpus, config, &Stages::default(), progress)
 }
 
+/// Builds a model from any [`CorpusSource`] with the default stages: the same build as
+/// [`build()`], for corpora that are read utterance by utterance (e.g. generated ones too large
+/// to hold). A [`Corpus`] gives the same model through either function.
+pub fn build_source(
+    source: &dyn CorpusSource,
+    config: &BuildConfig,
+    progress: &dyn Progress,
+) -> Result<(Model, BuildReport), Error> {
+    build_with(source, config, &Stages::default(), progress)
+}
+
 /// Builds a model from `corpus` with `stages` swapped in: one function per stage over a small
 /// context ([`Ctx`]).
 pub(crate) fn build_with(
-    corpus: &Corpus,
+    corpus: &dyn CorpusSource,
     config: &BuildConfig,
     stages: &Stages<'_>,
     progress: &dyn Progress,
 ) -> Result<(Model, BuildReport), Error> {
     config.validate("<config>")?;
-    config.validate_regions("<config>", corpus.points)?;
+    config.validate_regions("<config>", corpus.points())?;
     let report =
-        BuildReport { utterances: corpus.utterances.len(), frames: corpus.frames(), ..Default::default() };
+        BuildReport { utterances: corpus.len(), frames: corpus.total_frames(), ..Default::default() };
     let mut ctx = Ctx { corpus, config, stages, progress, report, clock: Instant::now() };
-    let reg = register(&mut ctx)?;
-    let face = face_model(&mut ctx, &reg)?;
-    let lips = lip_model(&mut ctx, &reg)?;
+    let mut reg = register(&mut ctx)?;
+    let mut face = face_model(&mut ctx, &mut reg)?;
+    let lips = lip_model(&mut ctx, &mut reg)?;
     let offsets = reg.offsets();
     let manifold = manifold(&mut ctx, &lips)?;
     ctx.progress.stage("viseme model", None);
@@ -234,17 +246,19 @@ pub(crate) fn build_with(
     let phone_means = phone_means(&ctx, &face);
     let expressions = expressions(&ctx, &reg, &face)?;
     let db = triphone_db(&mut ctx, &face)?;
+    // The database holds its own copy of the coefficients.
+    face.coefficients = Vec::new();
     let triangles = topology(&ctx)?;
     // Phone durations for synthesis from text.
     let timed: Vec<(triseme_core::Alignment, Option<Vec<triseme_core::WordSegment>>)> =
-        corpus.utterances.iter().map(|u| (u.phones.clone(), u.words.clone())).collect();
+        (0..corpus.len()).map(|i| (corpus.phones(i).clone(), corpus.words(i).map(<[_]>::to_vec))).collect();
     let durations = triseme_lexicon::DurationModel::fit(&timed)?;
 
     let model = Model {
         config_toml: config.to_toml(),
-        corpus: corpus.root.display().to_string(),
-        utterances: corpus.utterances.iter().map(|u| u.name.clone()).collect(),
-        points: corpus.points,
+        corpus: corpus.root().display().to_string(),
+        utterances: (0..corpus.len()).map(|i| corpus.name(i).to_owned()).collect(),
+        points: corpus.points(),
         registrar: reg.registrar,
         triangles,
         mean_face: face.mean_face,
@@ -274,138 +288,422 @@ pub(crate) fn build_with(
     Ok((model, ctx.report))
 }
 
-/// Registration: the reference from every utterance, then each utterance aligned onto it, with
-/// the outliers, filled and unfilled frames reported.
+/// Frames per chunk of a pass over the source: a pass loads and registers this many frames'
+/// utterances side by side (rayon), folds them into the build's sums in corpus order, and drops
+/// them before the next chunk (~11 KB per frame of 468 landmarks while a chunk is held).
+const CHUNK_FRAMES: usize = 16_384;
+
+/// [`Stages::face_rows_budget`] by default: the face region's registered rows are kept after
+/// the registration pass when they take at most this many bytes (GRID's 500 utterances:
+/// 95 MB); above it the face PCA reads the source twice more instead.
+pub(crate) const FACE_ROWS_BUDGET: usize = 1 << 30;
+
+/// The utterances of `source` in chunks of about [`CHUNK_FRAMES`] frames (at least one
+/// utterance each), in order.
+fn chunks(source: &dyn CorpusSource) -> Vec<std::ops::Range<usize>> {
+    let mut out = Vec::new();
+    let (mut start, mut frames) = (0, 0);
+    for i in 0..source.len() {
+        frames += source.frames(i);
+        if frames >= CHUNK_FRAMES {
+            out.push(start..i + 1);
+            (start, frames) = (i + 1, 0);
+        }
+    }
+    if start < source.len() {
+        out.push(start..source.len());
+    }
+    out
+}
+
+/// Utterance `i` of the source, checked against what the source declared.
+fn load(source: &dyn CorpusSource, i: usize) -> Result<Cow<'_, LandmarkSeq>, Error> {
+    let seq = source.load(i)?;
+    if seq.frames() != source.frames(i) || seq.points() != source.points() {
+        return Err(Error::Insufficient(format!(
+            "{}: {} frames of {} landmarks, but the corpus declared {} of {}",
+            source.path(i).display(),
+            seq.frames(),
+            seq.points(),
+            source.frames(i),
+            source.points()
+        )));
+    }
+    Ok(seq)
+}
+
+/// One pass over the corpus: every utterance loaded and registered (by `registrar`, or the
+/// swapped registration stage), `map` applied to it — chunk by chunk, the utterances of a
+/// chunk side by side — and `fold` applied to the results in corpus order. The results do not
+/// depend on the thread count. The first failing utterance's error ends the pass.
+fn pass<T: Send>(
+    ctx: &Ctx<'_>,
+    registrar: &Registrar,
+    map: impl Fn(usize, Registered) -> Result<T, Error> + Sync,
+    mut fold: impl FnMut(usize, T) -> Result<(), Error>,
+) -> Result<(), Error> {
+    let (source, progress) = (ctx.corpus, ctx.progress);
+    for chunk in chunks(source) {
+        let results: Vec<Result<T, Error>> = chunk
+            .clone()
+            .into_par_iter()
+            .map(|i| {
+                let seq = load(source, i)?;
+                let r = match &ctx.stages.registration {
+                    None => registrar.register_named(source.name(i), &seq)?,
+                    Some((name, custom)) => custom.register_frames(&seq).map_err(|message| Error::Stage {
+                        stage: "registration",
+                        name: name.clone(),
+                        message: format!("{}: {message}", source.path(i).display()),
+                    })?,
+                };
+                drop(seq);
+                let t = map(i, r);
+                progress.advance(1);
+                t
+            })
+            .collect();
+        for (i, r) in chunk.zip(results) {
+            fold(i, r?)?;
+        }
+    }
+    Ok(())
+}
+
+/// Gathers `region`'s coordinates of every frame of `r` (f32, as registered).
+fn gather_rows(r: &Registered, region: &[usize]) -> Vec<f32> {
+    let mut v = Vec::with_capacity(r.frames.frames() * 3 * region.len());
+    for t in 0..r.frames.frames() {
+        let frame = r.frames.frame(t);
+        for &i in region {
+            v.extend_from_slice(&frame[3 * i..3 * i + 3]);
+        }
+    }
+    v
+}
+
+fn widen(row: &[f32]) -> Vec<f64> {
+    row.iter().map(|&x| f64::from(x)).collect()
+}
+
+/// What the registration pass keeps of one utterance.
+struct Kept {
+    registered: Registered,
+    valid: Vec<bool>,
+    face_rows: Option<Vec<f32>>,
+    lip_rows: Option<Vec<f32>>,
+    /// The stable landmarks' (x, y) of every frame with a pose.
+    stable_xy: Vec<f32>,
+}
+
+/// Registration: the reference from every utterance (one pass over the source), then each
+/// utterance aligned onto it (a second pass) and reduced to what the later stages need — the
+/// sums of the mean face and of the stable landmarks, the lip rows, the face rows (when they
+/// fit the budget), the marked utterances' frames — with the outliers, filled and unfilled
+/// frames reported.
 fn register(ctx: &mut Ctx<'_>) -> Result<RegisteredCorpus, Error> {
     let (corpus, config, progress) = (ctx.corpus, ctx.config, ctx.progress);
-    progress.stage("registration", Some(corpus.utterances.len() as u64));
+    let points = corpus.points();
+    progress.stage("registration", Some(corpus.len() as u64));
     let reg_config = RegistrationConfig {
-        stable: resolve_set(&config.regions.stable, corpus.points)?,
+        stable: resolve_set(&config.regions.stable, points)?,
         coordinate_scale: config.corpus.coordinate_scale,
         max_gap: config.corpus.max_gap,
         max_edge_gap: config.corpus.max_gap,
         ..RegistrationConfig::default()
     };
-    let registrar =
-        Registrar::fit_named(reg_config, corpus.utterances.iter().map(|u| (u.name.clone(), &u.landmarks)))?;
-    let registered: Vec<Registered> = match &ctx.stages.registration {
-        None => corpus
-            .utterances
-            .par_iter()
-            .map(|u| {
-                let r = registrar.register_named(&u.name, &u.landmarks);
-                progress.advance(1);
-                r
-            })
-            .collect::<Result<_, _>>()?,
-        Some((name, custom)) => corpus
-            .utterances
-            .par_iter()
-            .map(|u| {
-                let r = custom.register_frames(&u.landmarks).map_err(|message| Error::Stage {
-                    stage: "registration",
-                    name: name.clone(),
-                    message: format!("{}: {message}", u.npy_path.display()),
-                });
-                progress.advance(1);
-                r
-            })
-            .collect::<Result<_, _>>()?,
+    // The reference: one sequential pass that keeps only the stable landmarks; the loads of a
+    // chunk run side by side.
+    let failed: std::cell::RefCell<Option<Error>> = std::cell::RefCell::new(None);
+    let loads = chunks(corpus)
+        .into_iter()
+        .flat_map(|chunk| {
+            let loaded: Vec<Result<Cow<'_, LandmarkSeq>, Error>> =
+                chunk.clone().into_par_iter().map(|i| load(corpus, i)).collect();
+            chunk.zip(loaded)
+        })
+        .map_while(|(i, r)| match r {
+            Ok(seq) => Some((corpus.name(i), seq)),
+            Err(e) => {
+                *failed.borrow_mut() = Some(e);
+                None
+            }
+        });
+    let fitted = Registrar::fit_named(reg_config, loads);
+    if let Some(e) = failed.into_inner() {
+        return Err(e);
+    }
+    let registrar = fitted?;
+
+    let face_region = resolve_set(&config.regions.face, points)?;
+    let lip_region = resolve_set(&config.regions.lips, points)?;
+    let budget = ctx.stages.face_rows_budget.unwrap_or(FACE_ROWS_BUDGET);
+    let keep_face_rows = corpus.total_frames().saturating_mul(12 * face_region.len()) <= budget;
+    let stable = registrar.config().stable.clone();
+    let marked: Vec<usize> = config
+        .expression
+        .iter()
+        .filter_map(|mark| (0..corpus.len()).find(|&i| corpus.name(i) == mark.utterance))
+        .collect();
+
+    let n = corpus.len();
+    let mut reg = RegisteredCorpus {
+        registrar,
+        frames: Vec::with_capacity(n),
+        usable: Vec::with_capacity(n),
+        valid: Vec::with_capacity(n),
+        valid_count: 0,
+        face_sum: vec![0.0f64; 3 * points],
+        face_rows: keep_face_rows.then(|| Vec::with_capacity(n)),
+        face_region,
+        lip_rows: Vec::new(),
+        lip_region,
+        marked: BTreeMap::new(),
+        speculative: Vec::new(),
+        speculative_every: if config.pca.subsample > 0 { config.pca.subsample } else { 100 },
     };
+    let (mut filled, mut unfilled) = (0usize, 0usize);
+    let mut outliers: Vec<(usize, Vec<usize>)> = Vec::new();
+    let mut stable_sum = vec![[0.0f64; 3]; stable.len()];
+    let mut stable_xy: Vec<f32> = Vec::new();
+    let registrar = reg.registrar.clone();
+    let (face_region, lip_region) = (reg.face_region.clone(), reg.lip_region.clone());
+    pass(
+        ctx,
+        &registrar,
+        |_, r| {
+            let valid: Vec<bool> =
+                (0..r.frames.frames()).map(|t| frame_is_valid(r.frames.frame(t))).collect();
+            let usable = r.unfilled.is_empty();
+            let face_rows =
+                (keep_face_rows && (usable || valid.contains(&true))).then(|| gather_rows(&r, &face_region));
+            let lip_rows = usable.then(|| gather_rows(&r, &lip_region));
+            let mut xy = Vec::new();
+            for t in (0..r.frames.frames()).filter(|&t| r.poses[t].is_some()) {
+                for &i in &stable {
+                    let p = r.frames.point(t, i);
+                    xy.extend_from_slice(&p[..2]);
+                }
+            }
+            Ok(Kept { registered: r, valid, face_rows, lip_rows, stable_xy: xy })
+        },
+        |i, kept| {
+            let r = &kept.registered;
+            // The sums in corpus order, frame by frame, as one loop over the corpus would.
+            for t in 0..r.frames.frames() {
+                if kept.valid[t] {
+                    if !keep_face_rows && reg.valid_count.is_multiple_of(reg.speculative_every) {
+                        let frame = r.frames.frame(t);
+                        reg.speculative.push(
+                            face_region
+                                .iter()
+                                .flat_map(|&i| &frame[3 * i..3 * i + 3])
+                                .map(|&x| f64::from(x))
+                                .collect(),
+                        );
+                    }
+                    reg.valid_count += 1;
+                    reg.face_sum.iter_mut().zip(r.frames.frame(t)).for_each(|(m, &v)| *m += f64::from(v));
+                }
+                if r.poses[t].is_some() {
+                    for (m, &j) in stable_sum.iter_mut().zip(&stable) {
+                        let p = r.frames.point(t, j);
+                        for k in 0..3 {
+                            m[k] += f64::from(p[k]);
+                        }
+                    }
+                }
+            }
+            stable_xy.extend_from_slice(&kept.stable_xy);
+            filled += r.filled.len();
+            unfilled += r.unfilled.len();
+            if !r.outliers.is_empty() {
+                outliers.push((i, r.outliers.clone()));
+            }
+            reg.frames.push(r.frames.frames());
+            reg.usable.push(r.unfilled.is_empty());
+            if let Some(rows) = &mut reg.face_rows {
+                rows.push(kept.face_rows);
+            }
+            if let Some(rows) = kept.lip_rows {
+                reg.lip_rows.extend_from_slice(&rows);
+            }
+            if marked.contains(&i) {
+                reg.marked.insert(i, kept.registered.frames);
+            }
+            reg.valid.push(kept.valid);
+            Ok(())
+        },
+    )?;
     let report = &mut ctx.report;
-    report.filled_frames = registered.iter().map(|r| r.filled.len()).sum();
-    report.unfilled_frames = registered.iter().map(|r| r.unfilled.len()).sum();
-    for (u, r) in corpus.utterances.iter().zip(&registered) {
-        if !r.outliers.is_empty() {
-            progress.note(&format!(
-                "{}: {} implausible frame(s) dropped as missing (a landmark far outside the face, or a head pose that does not fit): frames {}",
-                u.npy_path.display(),
-                r.outliers.len(),
-                list_frames(&r.outliers)
-            ));
-            report.outlier_frames.push((u.name.clone(), r.outliers.clone()));
-        }
+    report.filled_frames = filled;
+    report.unfilled_frames = unfilled;
+    for (i, frames) in outliers {
+        progress.note(&format!(
+            "{}: {} implausible frame(s) dropped as missing (a landmark far outside the face, or a head pose that does not fit): frames {}",
+            corpus.path(i).display(),
+            frames.len(),
+            list_frames(&frames)
+        ));
+        report.outlier_frames.push((corpus.name(i).to_owned(), frames));
     }
-    let usable: Vec<bool> = registered.iter().map(|r| r.unfilled.is_empty()).collect();
-    for (u, ok) in corpus.utterances.iter().zip(&usable) {
+    for (i, ok) in reg.usable.iter().enumerate() {
         if !ok {
-            report.skipped_utterances.push(u.name.clone());
-            progress.note(&format!("{}: frames that could not be filled; left out of the model", u.name));
+            report.skipped_utterances.push(corpus.name(i).to_owned());
+            progress
+                .note(&format!("{}: frames that could not be filled; left out of the model", corpus.name(i)));
         }
     }
-    report.stable_median_px = stable_median(&registered, &registrar.config().stable);
+    report.stable_median_px = stable_median(stable_sum, &stable_xy);
     ctx.lap("registration");
-    Ok(RegisteredCorpus { registrar, registered, usable })
+    Ok(reg)
 }
 
 /// The mean aligned face (outside the PCA region the face stays at it) and the face PCA, fitted
-/// on every m-th valid frame; every frame of the usable utterances is projected one at a time
-/// (never one dense T × 3n matrix).
-fn face_model(ctx: &mut Ctx<'_>, reg: &RegisteredCorpus) -> Result<FaceModel, Error> {
-    let (config, points) = (ctx.config, ctx.corpus.points);
-    let mut mean_face = vec![0.0f64; 3 * points];
-    let mut valid_count = 0usize;
-    for f in reg.valid_frames() {
-        valid_count += 1;
-        mean_face.iter_mut().zip(f).for_each(|(m, &v)| *m += f64::from(v));
-    }
+/// on every m-th valid frame; every frame of the usable utterances is projected, one utterance
+/// at a time (never one dense T × 3n matrix). The face rows come from the registration pass
+/// when it kept them, else from two more passes over the source (one for the fit's samples, one
+/// for the projection).
+fn face_model(ctx: &mut Ctx<'_>, reg: &mut RegisteredCorpus) -> Result<FaceModel, Error> {
+    let config = ctx.config;
+    let valid_count = reg.valid_count;
     if valid_count < 3 {
         return Err(Error::Insufficient(format!(
             "the corpus has {valid_count} usable frames; a model needs many more"
         )));
     }
-    mean_face.iter_mut().for_each(|m| *m /= valid_count as f64);
+    let mean_face: Vec<f64> = reg.face_sum.iter().map(|m| m / valid_count as f64).collect();
 
-    ctx.progress.stage("face PCA", None);
-    let region = resolve_set(&config.regions.face, points)?;
+    let region = reg.face_region.clone();
+    let dim = 3 * region.len();
     let k = config.pca.components;
     let every =
         if config.pca.subsample > 0 { config.pca.subsample } else { (valid_count / (10 * k)).clamp(1, 100) };
-    let pca = match &ctx.stages.face_basis {
-        None => Pca::fit(&PcaParams { components: k, every }, reg.valid_frames().map(|f| gather(f, &region)))
-            .map_err(|error| Error::Pca { stage: "face PCA", error })?,
-        Some((name, fitter)) => {
-            let rows: Vec<Vec<f64>> = reg.valid_frames().step_by(every).map(|f| gather(f, &region)).collect();
-            fitter.fit_stored(&Matrix::from_rows(&rows), k).map_err(|message| Error::Stage {
-                stage: "face basis",
-                name: name.clone(),
-                message,
-            })?
+    // The fit's samples: the valid frames whose index among all valid frames is a multiple of
+    // `every`.
+    let mut first_valid = Vec::with_capacity(reg.valid.len());
+    let mut next = 0usize;
+    for v in &reg.valid {
+        first_valid.push(next);
+        next += v.iter().filter(|&&x| x).count();
+    }
+    let sample_rows = |ui: usize, rows: &[f32]| -> Vec<Vec<f64>> {
+        let mut out = Vec::new();
+        let mut index = first_valid[ui];
+        for (t, &ok) in reg.valid[ui].iter().enumerate() {
+            if ok {
+                if index.is_multiple_of(every) {
+                    out.push(widen(&rows[t * dim..(t + 1) * dim]));
+                }
+                index += 1;
+            }
         }
+        out
     };
+    let mut sampled: Vec<Vec<f64>> = Vec::with_capacity(valid_count.div_ceil(every));
+    match &reg.face_rows {
+        Some(kept) => {
+            ctx.progress.stage("face PCA", None);
+            for (ui, rows) in kept.iter().enumerate() {
+                if let Some(rows) = rows {
+                    sampled.extend(sample_rows(ui, rows));
+                }
+            }
+        }
+        None if every == reg.speculative_every => {
+            ctx.progress.stage("face PCA", None);
+            sampled = std::mem::take(&mut reg.speculative);
+        }
+        None => {
+            ctx.progress.stage("face PCA (samples: reading the corpus again)", Some(reg.frames.len() as u64));
+            pass(
+                ctx,
+                &reg.registrar,
+                |ui, r| {
+                    let wanted = (0..reg.frames[ui])
+                        .any(|t| reg.valid[ui][t])
+                        .then(|| sample_rows(ui, &gather_rows(&r, &region)));
+                    Ok(wanted.unwrap_or_default())
+                },
+                |_, rows| {
+                    sampled.extend(rows);
+                    Ok(())
+                },
+            )?;
+        }
+    }
+    let pca = match &ctx.stages.face_basis {
+        None => {
+            // The same rows `Pca::fit` would take from every valid frame: the samples in place,
+            // and rows of the right length (which it only measures) in between.
+            let filler = vec![0.0f64; dim];
+            let rows = (0..valid_count).map(|i| {
+                if i.is_multiple_of(every) { sampled[i / every].as_slice() } else { filler.as_slice() }
+            });
+            Pca::fit(&PcaParams { components: k, every }, rows)
+                .map_err(|error| Error::Pca { stage: "face PCA", error })?
+        }
+        Some((name, fitter)) => fitter
+            .fit_stored(&Matrix::from_rows(&sampled), k)
+            .map_err(|message| Error::Stage { stage: "face basis", name: name.clone(), message })?,
+    };
+    drop(sampled);
     ctx.report.face_subsample = (every, pca.samples());
     ctx.report.face_components = pca.components();
     ctx.report.face_explained = pca.explained_variance_ratio().iter().sum();
-    let coefficients: Vec<Option<Matrix>> = reg
-        .registered
-        .par_iter()
-        .zip(&reg.usable)
-        .map(|(r, &ok)| {
-            if !ok {
-                return Ok(None);
-            }
-            let rows = (0..r.frames.frames()).map(|t| gather(r.frames.frame(t), &region));
-            pca.project_all(rows).map(Some)
-        })
-        .collect::<Result<_, _>>()
-        .map_err(|error| Error::Pca { stage: "face PCA", error })?;
+    let project = |rows: &[f32]| pca.project_all(rows.chunks_exact(dim).map(widen));
+    let coefficients: Vec<Option<Matrix>> = match &reg.face_rows {
+        Some(kept) => kept
+            .par_iter()
+            .zip(&reg.usable)
+            .map(|(rows, &ok)| match rows {
+                Some(rows) if ok => project(rows).map(Some),
+                _ => Ok(None),
+            })
+            .collect::<Result<_, _>>()
+            .map_err(|error| Error::Pca { stage: "face PCA", error })?,
+        None => {
+            ctx.progress
+                .stage("face PCA (projection: reading the corpus again)", Some(reg.frames.len() as u64));
+            let mut out = Vec::with_capacity(reg.frames.len());
+            pass(
+                ctx,
+                &reg.registrar,
+                |ui, r| {
+                    if !reg.usable[ui] {
+                        return Ok(None);
+                    }
+                    project(&gather_rows(&r, &region))
+                        .map(Some)
+                        .map_err(|error| Error::Pca { stage: "face PCA", error })
+                },
+                |_, c| {
+                    out.push(c);
+                    Ok(())
+                },
+            )?;
+            out
+        }
+    };
     ctx.lap("face PCA");
     Ok(FaceModel { mean_face, region, pca, coefficients })
 }
 
-/// The lip PCA (the paper's nine points → 8-D), on every frame of the usable utterances.
-fn lip_model(ctx: &mut Ctx<'_>, reg: &RegisteredCorpus) -> Result<LipModel, Error> {
+/// The lip PCA (the paper's nine points → 8-D), on every frame of the usable utterances (their
+/// lip rows, kept by the registration pass and released here).
+fn lip_model(ctx: &mut Ctx<'_>, reg: &mut RegisteredCorpus) -> Result<LipModel, Error> {
     ctx.progress.stage("lip PCA", None);
     let config = ctx.config;
-    let region = resolve_set(&config.regions.lips, ctx.corpus.points)?;
+    let region = reg.lip_region.clone();
+    let dim = 3 * region.len();
+    let lip_rows = std::mem::take(&mut reg.lip_rows);
+    let rows = || lip_rows.chunks_exact(dim).map(widen);
     let k = config.pca.lip_components;
     let pca = match &ctx.stages.lip_basis {
-        None => {
-            Pca::fit(&PcaParams { components: k, every: 1 }, reg.usable_frames().map(|f| gather(f, &region)))
-                .map_err(|error| Error::Pca { stage: "lip PCA", error })?
-        }
+        None => Pca::fit(&PcaParams { components: k, every: 1 }, rows())
+            .map_err(|error| Error::Pca { stage: "lip PCA", error })?,
         Some((name, fitter)) => {
-            let rows: Vec<Vec<f64>> = reg.usable_frames().map(|f| gather(f, &region)).collect();
+            let rows: Vec<Vec<f64>> = rows().collect();
             fitter.fit_stored(&Matrix::from_rows(&rows), k).map_err(|message| Error::Stage {
                 stage: "lip basis",
                 name: name.clone(),
@@ -414,9 +712,7 @@ fn lip_model(ctx: &mut Ctx<'_>, reg: &RegisteredCorpus) -> Result<LipModel, Erro
         }
     };
     ctx.report.lip_explained = pca.explained_variance_ratio().iter().sum();
-    let vectors = pca
-        .project_all(reg.usable_frames().map(|f| gather(f, &region)))
-        .map_err(|error| Error::Pca { stage: "lip PCA", error })?;
+    let vectors = pca.project_all(rows()).map_err(|error| Error::Pca { stage: "lip PCA", error })?;
     ctx.lap("lip PCA");
     Ok(LipModel { region, pca, vectors })
 }
@@ -500,20 +796,21 @@ fn viseme_samples(
     let mut manifold_phonemes = vec![Phoneme::SIL; thinning.kept.len()];
     let mut samples: BTreeMap<Phoneme, Vec<Vec<f64>>> = BTreeMap::new();
     let mut sample_frames: BTreeMap<Phoneme, Vec<(usize, usize)>> = BTreeMap::new();
-    for (ui, u) in ctx.corpus.utterances.iter().enumerate() {
-        if !reg.usable[ui] {
+    for (ui, (&usable, &frames)) in reg.usable.iter().zip(&reg.frames).enumerate() {
+        if !usable {
             continue;
         }
-        let frames = reg.registered[ui].frames.frames();
-        for (j, &g) in thinning.kept.iter().enumerate() {
-            if g >= offsets[ui] && g < offsets[ui] + frames {
-                let t = timing::frame_centre(g - offsets[ui], fps);
-                if let Some(s) = u.phones.index_at(t) {
-                    manifold_phonemes[j] = u.phones.segments()[s].phoneme;
-                }
+        let phones = ctx.corpus.phones(ui);
+        // The kept samples are in sample order: this utterance's are one run of them.
+        let from = thinning.kept.partition_point(|&g| g < offsets[ui]);
+        let to = thinning.kept.partition_point(|&g| g < offsets[ui] + frames);
+        for (j, &g) in thinning.kept.iter().enumerate().take(to).skip(from) {
+            let t = timing::frame_centre(g - offsets[ui], fps);
+            if let Some(s) = phones.index_at(t) {
+                manifold_phonemes[j] = phones.segments()[s].phoneme;
             }
         }
-        for seg in u.phones.segments() {
+        for seg in phones.segments() {
             let f = timing::nearest_frame(seg.start, fps, frames);
             let rep = thinning.representative[offsets[ui] + f];
             let coords = match ctx.config.viseme.space {
@@ -639,12 +936,13 @@ fn cluster_means(visemes: &VisemeSamples, face: &FaceModel) -> BTreeMap<Phoneme,
 fn phone_means(ctx: &Ctx<'_>, face: &FaceModel) -> BTreeMap<Phoneme, Vec<f64>> {
     let fps = ctx.fps();
     let mut phone_sums: BTreeMap<Phoneme, (Vec<f64>, usize)> = BTreeMap::new();
-    for (u, c) in ctx.corpus.utterances.iter().zip(&face.coefficients) {
+    for (ui, c) in face.coefficients.iter().enumerate() {
         let Some(c) = c else { continue };
+        let phones = ctx.corpus.phones(ui);
         for t in 0..c.rows() {
-            if let Some(s) = u.phones.index_at(timing::frame_centre(t, fps)) {
+            if let Some(s) = phones.index_at(timing::frame_centre(t, fps)) {
                 let entry = phone_sums
-                    .entry(u.phones.segments()[s].phoneme)
+                    .entry(phones.segments()[s].phoneme)
                     .or_insert_with(|| (vec![0.0; c.cols()], 0));
                 entry.0.iter_mut().zip(c.row(t)).for_each(|(a, v)| *a += v);
                 entry.1 += 1;
@@ -665,13 +963,13 @@ fn expressions(
     let mut expressions = Vec::with_capacity(config.expression.len());
     let neutral: Vec<f32> = face.mean_face.iter().map(|&v| v as f32).collect();
     for mark in &config.expression {
-        let Some(ui) = corpus.utterances.iter().position(|u| u.name == mark.utterance) else {
+        let Some(ui) = (0..corpus.len()).find(|&i| corpus.name(i) == mark.utterance) else {
             return Err(Error::Insufficient(format!(
                 "expression {:?}: the corpus has no utterance {:?}",
                 mark.name, mark.utterance
             )));
         };
-        let frames = &reg.registered[ui].frames;
+        let frames = &reg.marked[&ui];
         let timeline = triseme_animation::Timeline::new(0.0, ctx.fps(), frames.frames())?;
         let range = timeline.frames_in(mark.start, mark.end);
         if range.is_empty() {
@@ -694,13 +992,14 @@ fn expressions(
 fn triphone_db(ctx: &mut Ctx<'_>, face: &FaceModel) -> Result<TriphoneDb, Error> {
     ctx.progress.stage("triphone database", None);
     let fps = ctx.fps();
-    let tracks: Vec<UtteranceTrack> = ctx
-        .corpus
-        .utterances
+    let corpus = ctx.corpus;
+    let tracks: Vec<UtteranceTrack> = face
+        .coefficients
         .iter()
-        .zip(&face.coefficients)
-        .filter_map(|(u, c)| {
-            c.as_ref().map(|c| UtteranceTrack::new(u.name.clone(), fps, u.phones.clone(), c))
+        .enumerate()
+        .filter_map(|(ui, c)| {
+            c.as_ref()
+                .map(|c| UtteranceTrack::new(corpus.name(ui).to_owned(), fps, corpus.phones(ui).clone(), c))
         })
         .collect::<Result<_, _>>()?;
     let db = TriphoneDb::new(face.pca.components(), tracks)?;
@@ -711,8 +1010,8 @@ fn triphone_db(ctx: &mut Ctx<'_>, face: &FaceModel) -> Result<TriphoneDb, Error>
 
 /// The mesh topology, when the corpus has one.
 fn topology(ctx: &Ctx<'_>) -> Result<Option<Vec<[u32; 3]>>, Error> {
-    let points = ctx.corpus.points;
-    let topology = ctx.corpus.root.join(&ctx.config.corpus.topology);
+    let points = ctx.corpus.points();
+    let topology = ctx.corpus.root().join(&ctx.config.corpus.topology);
     if topology.is_file() {
         let mesh = triseme_formats::read_obj(&topology)?;
         if mesh.vertices.len() != points {
@@ -783,40 +1082,21 @@ fn train_target(
 }
 
 /// Median over frames and stable landmarks of the image-plane (x, y) distance to the
-/// landmark's mean aligned position, in pixels.
-fn stable_median(registered: &[Registered], stable: &[usize]) -> f64 {
-    let mut mean = vec![[0.0f64; 3]; stable.len()];
-    let mut n = 0usize;
-    for r in registered {
-        for t in 0..r.frames.frames() {
-            if r.poses[t].is_none() {
-                continue;
-            }
-            n += 1;
-            for (m, &i) in mean.iter_mut().zip(stable) {
-                let p = r.frames.point(t, i);
-                for k in 0..3 {
-                    m[k] += f64::from(p[k]);
-                }
-            }
-        }
-    }
+/// landmark's mean aligned position, in pixels: from the per-landmark sums over the frames
+/// with a pose, and those frames' stable (x, y) in order (`stable_xy`, landmark by landmark).
+fn stable_median(sums: Vec<[f64; 3]>, stable_xy: &[f32]) -> f64 {
+    let m = sums.len();
+    let n = if m == 0 { 0 } else { stable_xy.len() / (2 * m) };
     if n == 0 {
         return f64::NAN;
     }
-    mean.iter_mut().for_each(|m| m.iter_mut().for_each(|v| *v /= n as f64));
-    let mut d = Vec::with_capacity(n * stable.len());
-    for r in registered {
-        for t in 0..r.frames.frames() {
-            if r.poses[t].is_none() {
-                continue;
-            }
-            for (m, &i) in mean.iter().zip(stable) {
-                let p = r.frames.point(t, i);
-                d.push((f64::from(p[0]) - m[0]).hypot(f64::from(p[1]) - m[1]));
-            }
-        }
-    }
-    d.sort_by(f64::total_cmp);
-    d[d.len() / 2]
+    let mean: Vec<[f64; 3]> = sums.into_iter().map(|s| s.map(|v| v / n as f64)).collect();
+    let mut d: Vec<f64> = stable_xy
+        .chunks_exact(2)
+        .zip(mean.iter().cycle())
+        .map(|(p, m)| (f64::from(p[0]) - m[0]).hypot(f64::from(p[1]) - m[1]))
+        .collect();
+    // The middle element of the sorted distances, without sorting them all.
+    let middle = d.len() / 2;
+    *d.select_nth_unstable_by(middle, f64::total_cmp).1
 }

@@ -25,6 +25,7 @@ use triseme_pca::{Pca, PcaParts};
 use crate::config::BuildConfig;
 use crate::corpus::Corpus;
 use crate::progress::Progress;
+use crate::source::CorpusSource;
 use crate::{BuildReport, Error, Model};
 
 /// An embedding as the build uses it: the coordinates of the kept lip samples.
@@ -245,6 +246,9 @@ pub(crate) struct Stages<'s> {
     pub(crate) lip_basis: Option<(String, Box<dyn FitStoredBasis + Sync + 's>)>,
     pub(crate) embedding: Option<(String, Box<dyn FitEmbedding + Sync + 's>)>,
     pub(crate) coder: Option<(String, Box<dyn CodeVisemes + Sync + 's>)>,
+    /// The most bytes of registered face-region rows the build keeps between its passes
+    /// (`None`: [`crate::build`]'s default, 1 GiB); see [`Builder::face_rows_budget`].
+    pub(crate) face_rows_budget: Option<usize>,
 }
 
 /// The build with swappable stages; see the module docs.
@@ -269,6 +273,7 @@ impl std::fmt::Debug for Builder<'_> {
             .field("lip_basis", &self.stages.lip_basis.as_ref().map(|(n, _)| n))
             .field("embedding", &self.stages.embedding.as_ref().map(|(n, _)| n))
             .field("viseme_coder", &self.stages.coder.as_ref().map(|(n, _)| n))
+            .field("face_rows_budget", &self.stages.face_rows_budget)
             .finish_non_exhaustive()
     }
 }
@@ -322,9 +327,28 @@ impl<'s> Builder<'s> {
         self
     }
 
+    /// Keeps the registered face-region rows (4 bytes per coordinate) between the build's
+    /// passes only when they take at most `bytes` (default 1 GiB, GRID's 500 utterances take
+    /// 95 MB); above it the face PCA registers the corpus twice more instead, once for the
+    /// fit's samples and once for the projection. The model is the same either way; only the
+    /// time (the extra passes) and the peak memory (the rows) differ.
+    pub fn face_rows_budget(mut self, bytes: usize) -> Builder<'s> {
+        self.stages.face_rows_budget = Some(bytes);
+        self
+    }
+
     /// Builds a model from `corpus`.
     pub fn build(&self, corpus: &Corpus, progress: &dyn Progress) -> Result<(Model, BuildReport), Error> {
         crate::build::build_with(corpus, self.config, &self.stages, progress)
+    }
+
+    /// Builds a model from `source`, read utterance by utterance (see [`crate::source`]).
+    pub fn build_source(
+        &self,
+        source: &dyn CorpusSource,
+        progress: &dyn Progress,
+    ) -> Result<(Model, BuildReport), Error> {
+        crate::build::build_with(source, self.config, &self.stages, progress)
     }
 }
 

@@ -24,6 +24,7 @@ pub mod model;
 pub mod preview;
 pub mod progress;
 pub mod rig;
+pub mod source;
 pub mod stability;
 pub mod stages;
 pub mod stream;
@@ -32,7 +33,7 @@ pub mod text;
 pub mod tuning;
 pub mod window;
 
-pub use build::{BuildReport, build};
+pub use build::{BuildReport, build, build_source};
 pub use builder::Builder;
 pub use config::BuildConfig;
 pub use corpus::{Corpus, Utterance};

@@ -8,6 +8,7 @@ mod holdout;
 mod interop;
 mod planted;
 mod reliability;
+mod source;
 mod stream;
 mod synth;
 
