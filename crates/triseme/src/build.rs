@@ -1067,7 +1067,7 @@ fn train_target(
     let mut trained = kinds
         .par_iter()
         .map(|&kind| {
-            let member = window::train(&model, kind);
+            let member = window::train_on(&model, kind, t.max_frames);
             progress.advance(1);
             member
         })

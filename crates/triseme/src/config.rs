@@ -276,6 +276,25 @@ pub struct TargetConfig {
     pub seeds: usize,
     /// At most this many epochs per MLP.
     pub max_epochs: usize,
+    /// Train on at most about this many frames of the triphone database: when it holds more,
+    /// every ⌈frames / max_frames⌉-th utterance (from the first, in corpus order), so the
+    /// subsample is deterministic and spread over the whole corpus. The training pairs and
+    /// their active-input lists grow with the frames trained on (~1.2 KB per frame and MLP,
+    /// two MLPs at a time on two cores) and the time with them; the default, 100,000 frames
+    /// (67 minutes at 25 fps), trains
+    /// GRID-size corpora on everything (issue 17's 1M-frame benchmark trains on every 10th
+    /// utterance). Written to the model's configuration only when changed.
+    #[serde(skip_serializing_if = "TargetConfig::is_default_max_frames")]
+    pub max_frames: usize,
+}
+
+impl TargetConfig {
+    /// [`TargetConfig::max_frames`] by default.
+    pub const DEFAULT_MAX_FRAMES: usize = 100_000;
+
+    fn is_default_max_frames(v: &usize) -> bool {
+        *v == TargetConfig::DEFAULT_MAX_FRAMES
+    }
 }
 
 /// `target.kind`.
@@ -305,6 +324,7 @@ impl Default for TargetConfig {
             alpha: 1e-1,
             seeds: 2,
             max_epochs: 60,
+            max_frames: TargetConfig::DEFAULT_MAX_FRAMES,
         }
     }
 }
@@ -582,6 +602,9 @@ impl BuildConfig {
         }
         if t.max_epochs == 0 || t.max_epochs > 1000 {
             return invalid("target.max_epochs", t.max_epochs.to_string(), "must be 1..=1000");
+        }
+        if t.max_frames < 1000 {
+            return invalid("target.max_frames", t.max_frames.to_string(), "must be at least 1000");
         }
         if !(self.viseme.weighting_exponent.is_finite() && self.viseme.weighting_exponent >= 0.0) {
             return invalid(

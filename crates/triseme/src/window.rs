@@ -71,11 +71,20 @@ pub fn frame_labels(alignment: &Alignment, start: f64, fps: f64, frames: usize) 
 
 /// Trains `kind` on every utterance of `model`'s triphone database.
 pub fn train(model: &Model, kind: WindowKind) -> Result<WindowModel, Error> {
+    train_on(model, kind, usize::MAX)
+}
+
+/// Trains `kind` on the utterances of `model`'s triphone database, at most about `max_frames`
+/// frames of them: all when they hold no more, else every ⌈frames / max_frames⌉-th utterance
+/// from the first (`target.max_frames`).
+pub fn train_on(model: &Model, kind: WindowKind, max_frames: usize) -> Result<WindowModel, Error> {
     let db = &model.db;
+    let total: usize = db.utterances().iter().map(|u| u.frames()).sum();
+    let stride = if total <= max_frames { 1 } else { total.div_ceil(max_frames.max(1)) };
+    let utterances: Vec<_> = db.utterances().iter().step_by(stride).collect();
     let labels: Vec<Vec<u16>> =
-        db.utterances().iter().map(|u| frame_labels(u.alignment(), 0.0, u.fps(), u.frames())).collect();
-    let seqs: Vec<Sequence<'_>> = db
-        .utterances()
+        utterances.iter().map(|u| frame_labels(u.alignment(), 0.0, u.fps(), u.frames())).collect();
+    let seqs: Vec<Sequence<'_>> = utterances
         .iter()
         .zip(&labels)
         .map(|(u, l)| Sequence { labels: l, targets: u.coefficients(), valid: None })
