@@ -26,6 +26,7 @@ use crate::workspace_root;
 /// Usage text.
 pub const USAGE: &str = "\
 cargo xtask bench [lle] [OPTIONS]
+cargo xtask bench corpus --frames N [--seed S]   (see src/bench_corpus.rs)
 
 Without `lle`: runs every criterion suite of the workspace (short measurement times), our LLE
 against scikit-learn, the GRID model build (release `triseme build`, repeated, under
@@ -729,6 +730,9 @@ fn time_runs(
 pub fn run(mut args: Args) -> Result<ExitCode> {
     if args.flag("live") {
         return crate::bench_live::run(args);
+    }
+    if args.flag("corpus") {
+        return crate::bench_corpus::run(args);
     }
     let root = workspace_root();
     let opts = Options::parse(args, &root)?;

@@ -9,6 +9,7 @@
 pub mod adversarial;
 pub mod args;
 pub mod bench;
+pub mod bench_corpus;
 pub mod bench_live;
 pub mod datasets;
 pub mod diff;
