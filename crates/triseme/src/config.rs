@@ -289,6 +289,16 @@ pub struct TargetConfig {
     /// The step is multiplied by this after each epoch (1: a constant step).
     #[serde(skip_serializing_if = "is_default_decay")]
     pub decay: f64,
+    /// Train on at most about this many frames of the triphone database: when it holds more,
+    /// every ⌈frames / max_frames⌉-th utterance (from the first, in corpus order), so the
+    /// subsample is deterministic and spread over the whole corpus. The training pairs and
+    /// their active-input lists grow with the frames trained on (~1.2 KB per frame and MLP,
+    /// two MLPs at a time on two cores) and the time with them; the default, 100,000 frames
+    /// (67 minutes at 25 fps), trains
+    /// GRID-size corpora on everything (issue 17's 1M-frame benchmark trains on every 10th
+    /// utterance). Written to the model's configuration only when changed.
+    #[serde(skip_serializing_if = "TargetConfig::is_default_max_frames")]
+    pub max_frames: usize,
 }
 
 fn is_default_step(v: &f64) -> bool {
@@ -305,6 +315,15 @@ fn is_default_batch(v: &usize) -> bool {
 
 fn is_default_decay(v: &f64) -> bool {
     *v == TargetConfig::default().decay
+}
+
+impl TargetConfig {
+    /// [`TargetConfig::max_frames`] by default.
+    pub const DEFAULT_MAX_FRAMES: usize = 100_000;
+
+    fn is_default_max_frames(v: &usize) -> bool {
+        *v == TargetConfig::DEFAULT_MAX_FRAMES
+    }
 }
 
 /// `target.kind`.
@@ -343,6 +362,7 @@ impl Default for TargetConfig {
             patience: 2,
             batch: 256,
             decay: 1.0,
+            max_frames: TargetConfig::DEFAULT_MAX_FRAMES,
         }
     }
 }
@@ -632,6 +652,9 @@ impl BuildConfig {
         }
         if t.batch == 0 || t.batch > 65536 {
             return invalid("target.batch", t.batch.to_string(), "must be 1..=65536");
+        }
+        if t.max_frames < 1000 {
+            return invalid("target.max_frames", t.max_frames.to_string(), "must be at least 1000");
         }
         if !(self.viseme.weighting_exponent.is_finite() && self.viseme.weighting_exponent >= 0.0) {
             return invalid(
