@@ -244,15 +244,17 @@ pub(crate) fn build_with(
     // members train each in order on their own data, so the weights do not depend on what runs
     // beside them; the progress of the stage shows once the other stages are done.
     let gate = TargetGate::default();
+    let kinds = target_kinds(config);
     let (paper, target) = rayon::join(
         || paper_stages(&mut ctx, &mut reg, &face),
         || {
             let start = Instant::now();
-            train_target(&db, config, progress, &gate).map(|t| t.map(|t| (t, start.elapsed().as_secs_f64())))
+            train_target(&db, &kinds, config.target.max_frames, progress, &gate)
+                .map(|t| t.map(|t| (t, start.elapsed().as_secs_f64())))
         },
     );
     let paper = paper?;
-    gate.open(progress, target_kinds(config).len() as u64);
+    gate.open(progress, kinds.len() as u64);
     let (target, target_seconds) = target?.unzip();
     ctx.report.target_seconds = target_seconds;
     ctx.report.target = target.as_ref().map(|_| format!("{:?}", config.target.kind).to_lowercase());
@@ -1127,15 +1129,15 @@ impl TargetGate {
     }
 }
 
-/// Trains the `[target]` predictor of guided synthesis on the triphone database's recordings
-/// (`None` for `kind = "none"`).
+/// Trains the `[target]` predictor's members ([`target_kinds`]) on the triphone database's
+/// recordings (`None` when there are none: `kind = "none"`).
 fn train_target(
     db: &TriphoneDb,
-    config: &BuildConfig,
+    kinds: &[crate::window::WindowKind],
+    max_frames: usize,
     progress: &dyn Progress,
     gate: &TargetGate,
 ) -> Result<Option<triseme_window::WindowModel>, Error> {
-    let kinds = target_kinds(config);
     if kinds.is_empty() {
         return Ok(None);
     }
@@ -1144,7 +1146,7 @@ fn train_target(
     let mut trained = kinds
         .par_iter()
         .map(|&kind| {
-            let member = crate::window::train_on(db, kind, config.target.max_frames);
+            let member = crate::window::train_on(db, kind, max_frames);
             gate.done(progress);
             member
         })
