@@ -163,3 +163,16 @@ fn mlp_weights_do_not_depend_on_the_thread_count() {
     assert_eq!(one, two);
     assert_eq!(one, four);
 }
+
+#[test]
+fn a_decaying_step_trains_other_weights_and_an_out_of_range_decay_is_refused() {
+    let (ls, ts) = planted(3, 20, 40, 6, 4);
+    let config = MlpConfig { hidden: 16, max_epochs: 3, batch: 32, ..MlpConfig::default() };
+    let constant = Mlp::fit(SPEC, &seqs(&ls, &ts), &config).unwrap();
+    let decayed = Mlp::fit(SPEC, &seqs(&ls, &ts), &MlpConfig { decay: 0.5, ..config }).unwrap();
+    assert_ne!(constant.w1, decayed.w1, "a halved step after each epoch changes the weights");
+    for decay in [0.0, 1.5, f64::NAN] {
+        let e = Mlp::fit(SPEC, &seqs(&ls, &ts), &MlpConfig { decay, ..config }).unwrap_err();
+        assert!(matches!(e, WindowError::Parameter { name: "decay", .. }), "{e:?}");
+    }
+}
