@@ -376,6 +376,22 @@ struct HeadMotion {
     sc: [f64; 2],
 }
 
+/// The star target of choice `pick` (a branch 0..=3, or 4 for the centre): a branch tip with
+/// the other modes mixed in by `thickness` and its position jittered by `target_jitter`, in
+/// this order of draws.
+fn star_target(cfg: &CorpusConfig, pick: usize, rng: &mut ChaCha8Rng) -> StarPoint {
+    if pick == 4 {
+        return CENTRE;
+    }
+    let mut mix = [0.0; 5];
+    for (j, m) in mix.iter_mut().enumerate() {
+        if j != pick {
+            *m = cfg.thickness * gauss(rng);
+        }
+    }
+    StarPoint { branch: pick, position: (1.0 + cfg.target_jitter * gauss(rng)).max(0.5), mix }
+}
+
 fn head_motion(cfg: &CorpusConfig, rng: &mut ChaCha8Rng) -> HeadMotion {
     if cfg.head_motion {
         HeadMotion {
@@ -516,21 +532,7 @@ pub fn generate(cfg: &CorpusConfig) -> Result<Vec<SyntheticUtterance>, CorpusErr
                 })
                 .expect("five choices");
             counts[s][pick] += 1;
-            targets.push(if pick == 4 {
-                CENTRE
-            } else {
-                let mut mix = [0.0; 5];
-                for (j, m) in mix.iter_mut().enumerate() {
-                    if j != pick {
-                        *m = cfg.thickness * gauss(&mut rng);
-                    }
-                }
-                StarPoint {
-                    branch: pick,
-                    position: (1.0 + cfg.target_jitter * gauss(&mut rng)).max(0.5),
-                    mix,
-                }
-            });
+            targets.push(star_target(cfg, pick, &mut rng));
         }
         // Rare-branch visits in the middle of non-initial silences.
         let rare: Vec<Option<f64>> = phones
@@ -698,21 +700,7 @@ impl Streamed {
                 }
                 u -= w;
             }
-            targets.push(if pick == 4 {
-                CENTRE
-            } else {
-                let mut mix = [0.0; 5];
-                for (j, m) in mix.iter_mut().enumerate() {
-                    if j != pick {
-                        *m = cfg.thickness * gauss(&mut rng);
-                    }
-                }
-                StarPoint {
-                    branch: pick,
-                    position: (1.0 + cfg.target_jitter * gauss(&mut rng)).max(0.5),
-                    mix,
-                }
-            });
+            targets.push(star_target(cfg, pick, &mut rng));
         }
         let rare: Vec<Option<f64>> = segments
             .iter()
