@@ -161,7 +161,9 @@ impl LandmarkSeq {
 
     /// True when any coordinate of frame `t` is not finite.
     pub fn is_missing(&self, t: usize) -> bool {
-        self.frame(t).iter().any(|v| !v.is_finite())
+        // Branch-free over each chunk so that it vectorises (frames are almost never missing,
+        // so stopping at the first bad value saves nothing).
+        self.frame(t).chunks(64).any(|c| c.iter().fold(false, |bad, v| bad | !v.is_finite()))
     }
 
     /// All values, C order.

@@ -84,32 +84,121 @@ impl KeptTree {
         KeptTree { dim, pts, ids, pos_of, nodes, boxes, leaf_of }
     }
 
-    /// Calls `f(original index, squared distance)` for every sample strictly closer than
-    /// `sqrt(t2)` to `q` (in tree order).
-    pub(crate) fn within(&self, q: &[f64], t2: f64, stack: &mut Vec<u32>, mut f: impl FnMut(usize, f64)) {
+    /// Every unordered pair of samples strictly closer than `sqrt(r2)`, as (later original
+    /// index, earlier original index, squared distance), in an order that depends only on the
+    /// tree: a self-join of the tree with itself, each pair of leaves whose boxes are close
+    /// enough compared once. Half the distances of a query per sample, and no descent from the
+    /// root for each; the work is split into node pairs run in parallel.
+    pub(crate) fn pairs_within(&self, r2: f64) -> Vec<(u32, u32, f64)> {
         if self.nodes.is_empty() {
-            return;
+            return Vec::new();
         }
+        // Enough node pairs for rayon to balance; each is then joined on one thread.
+        let wanted = 64 * rayon::current_num_threads().max(1);
+        let mut tasks = vec![(0u32, 0u32)];
+        loop {
+            let mut next = Vec::with_capacity(tasks.len() * 3);
+            let mut split = false;
+            for &(a, b) in &tasks {
+                if self.pair_bound(a, b) >= r2 {
+                    continue;
+                }
+                match self.children(a, b) {
+                    Some(c) => {
+                        next.extend(c.into_iter().flatten());
+                        split = true;
+                    }
+                    None => next.push((a, b)),
+                }
+            }
+            tasks = next;
+            if !split || tasks.len() >= wanted {
+                break;
+            }
+        }
+        use rayon::prelude::*;
+        let parts: Vec<Vec<(u32, u32, f64)>> = tasks
+            .par_iter()
+            .map_init(Vec::new, |stack, &task| {
+                let mut out = Vec::new();
+                self.join(task, r2, stack, &mut out);
+                out
+            })
+            .collect();
+        parts.concat()
+    }
+
+    /// The node pairs that node pair `(a, b)` splits into: a node with itself into its
+    /// children's three pairs, two nodes by splitting the larger (`None` for leaves).
+    fn children(&self, a: u32, b: u32) -> Option<[Option<(u32, u32)>; 3]> {
+        let (na, nb) = (&self.nodes[a as usize], &self.nodes[b as usize]);
+        if a == b {
+            return (na.left != NONE).then_some([
+                Some((na.left, na.left)),
+                Some((na.right, na.right)),
+                Some((na.left, na.right)),
+            ]);
+        }
+        let (a_leaf, b_leaf) = (na.left == NONE, nb.left == NONE);
+        if a_leaf && b_leaf {
+            None
+        } else if !a_leaf && (b_leaf || na.end - na.start >= nb.end - nb.start) {
+            Some([Some((na.left, b)), Some((na.right, b)), None])
+        } else {
+            Some([Some((a, nb.left)), Some((a, nb.right)), None])
+        }
+    }
+
+    fn join(&self, task: (u32, u32), r2: f64, stack: &mut Vec<(u32, u32)>, out: &mut Vec<(u32, u32, f64)>) {
         stack.clear();
-        stack.push(0);
-        while let Some(id) = stack.pop() {
-            let id = id as usize;
-            if self.lower_bound(q, id) >= t2 {
+        stack.push(task);
+        while let Some((a, b)) = stack.pop() {
+            if self.pair_bound(a, b) >= r2 {
                 continue;
             }
-            let node = &self.nodes[id];
-            if node.left == NONE {
-                for pos in node.start..node.end {
-                    let d = sq_dist(q, self.point(pos));
-                    if d < t2 {
-                        f(self.ids[pos], d);
+            if let Some(c) = self.children(a, b) {
+                stack.extend(c.into_iter().flatten());
+                continue;
+            }
+            let (na, nb) = (&self.nodes[a as usize], &self.nodes[b as usize]);
+            for p in na.start..na.end {
+                let from = if a == b { p + 1 } else { nb.start };
+                let x = self.point(p);
+                for q in from..nb.end {
+                    let d = sq_dist(x, self.point(q));
+                    if d < r2 {
+                        let (i, j) = (self.ids[p] as u32, self.ids[q] as u32);
+                        out.push((i.max(j), i.min(j), d));
                     }
                 }
-            } else {
-                stack.push(node.right);
-                stack.push(node.left);
             }
         }
+    }
+
+    /// Lower bound of the squared distance between any point of node `a` and any of node `b`:
+    /// per coordinate the gap between the boxes, summed in coordinate order (each term is at
+    /// most the corresponding term of any pair inside, so nothing closer is ever pruned).
+    fn pair_bound(&self, a: u32, b: u32) -> f64 {
+        if a == b {
+            return 0.0;
+        }
+        let dim = self.dim;
+        let ba = &self.boxes[a as usize * 2 * dim..(a as usize + 1) * 2 * dim];
+        let bb = &self.boxes[b as usize * 2 * dim..(b as usize + 1) * 2 * dim];
+        let (lo_a, hi_a) = ba.split_at(dim);
+        let (lo_b, hi_b) = bb.split_at(dim);
+        let mut s = 0.0;
+        for k in 0..dim {
+            let d = if hi_a[k] < lo_b[k] {
+                lo_b[k] - hi_a[k]
+            } else if hi_b[k] < lo_a[k] {
+                lo_a[k] - hi_b[k]
+            } else {
+                0.0
+            };
+            s += d * d;
+        }
+        s
     }
 
     /// A fresh pass with nothing kept.
@@ -130,11 +219,6 @@ impl KeptTree {
 
     fn point(&self, pos: usize) -> &[f64] {
         &self.pts[pos * self.dim..(pos + 1) * self.dim]
-    }
-
-    /// Lower bound of the squared distance from `q` to any point in node `id`'s box.
-    fn lower_bound(&self, q: &[f64], id: usize) -> f64 {
-        box_bound(q, &self.boxes[id * 2 * self.dim..(id + 1) * 2 * self.dim])
     }
 }
 
@@ -315,5 +399,43 @@ impl Pass<'_> {
             }
         }
         best
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// The self-join finds exactly the pairs (and the distances) that comparing every pair
+    /// finds, with duplicate samples, ties and a radius from none to all pairs.
+    #[test]
+    fn the_self_join_finds_every_close_pair_and_no_other() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        for (n, dim) in [(1, 3), (2, 1), (17, 2), (300, 3), (700, 8)] {
+            let mut data: Vec<f64> = (0..n * dim).map(|_| rng.random_range(-1.0..1.0)).collect();
+            // Every fifth sample repeats the one before it (zero distances, boxes of no width).
+            for i in (5..n).step_by(5) {
+                let (a, b) = data.split_at_mut(i * dim);
+                b[..dim].copy_from_slice(&a[(i - 1) * dim..]);
+            }
+            let points = Matrix::new(n, dim, data).expect("matrix");
+            let tree = KeptTree::new(&points);
+            for r in [0.0, 1e-12, 0.1, 0.3, 0.7, 10.0] {
+                let r2: f64 = r * r;
+                let mut got = tree.pairs_within(r2);
+                got.sort_by_key(|p| (p.0, p.1));
+                let mut want = Vec::new();
+                for i in 0..n {
+                    for j in 0..i {
+                        let d = sq_dist(points.row(i), points.row(j));
+                        if d < r2 {
+                            want.push((i as u32, j as u32, d));
+                        }
+                    }
+                }
+                assert_eq!(got, want, "n {n}, dim {dim}, radius {r}");
+            }
+        }
     }
 }

@@ -314,25 +314,33 @@ struct EarlierWithin {
 impl EarlierWithin {
     fn new(tree: &KeptTree, points: &Matrix, radius2: f64) -> EarlierWithin {
         let n = points.rows();
-        let lists: Vec<Vec<(f64, u32)>> = (0..n)
-            .into_par_iter()
-            .map_init(Vec::new, |stack, i| {
-                let mut v = Vec::new();
-                tree.within(points.row(i), radius2, stack, |j, d| {
-                    if j < i {
-                        v.push((d, j as u32));
-                    }
-                });
-                v.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-                v
-            })
-            .collect();
-        let mut start = Vec::with_capacity(n + 1);
-        start.push(0);
-        for l in &lists {
-            start.push(start[start.len() - 1] + l.len());
+        let found = tree.pairs_within(radius2);
+        // Bucket by the later sample, then sort each list (its earlier samples are distinct, so
+        // the order is total).
+        let mut start = vec![0usize; n + 1];
+        for &(i, _, _) in &found {
+            start[i as usize + 1] += 1;
         }
-        let pairs = lists.into_iter().flatten().collect();
+        for i in 0..n {
+            start[i + 1] += start[i];
+        }
+        let mut next = start.clone();
+        let mut pairs = vec![(0.0f64, 0u32); found.len()];
+        for &(i, j, d) in &found {
+            pairs[next[i as usize]] = (d, j);
+            next[i as usize] += 1;
+        }
+        drop(found);
+        let mut lists = Vec::with_capacity(n);
+        let mut rest = pairs.as_mut_slice();
+        for i in 0..n {
+            let (list, tail) = rest.split_at_mut(start[i + 1] - start[i]);
+            lists.push(list);
+            rest = tail;
+        }
+        lists.par_iter_mut().with_min_len(256).for_each(|list| {
+            list.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        });
         EarlierWithin { radius2, start, pairs }
     }
 

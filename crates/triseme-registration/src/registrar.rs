@@ -483,13 +483,15 @@ fn extent_outliers(seq: &LandmarkSeq, stable: &[usize], cs: [f64; 3]) -> Vec<usi
                 c[k] += p[k] / stable.len() as f64;
             }
         }
-        let mut extent = 0.0f64;
+        // The largest squared distance, then one square root: the root is monotone and
+        // correctly rounded, so this is the largest of the distances, bit for bit.
+        let mut extent2 = 0.0f64;
         for i in 0..seq.points() {
             let p = scaled(frame, i, cs);
-            let d = ((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2)).sqrt();
-            extent = if d.is_finite() { extent.max(d) } else { f64::INFINITY };
+            let d2 = (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2);
+            extent2 = if d2.is_finite() { extent2.max(d2) } else { f64::INFINITY };
         }
-        extents.push((t, extent));
+        extents.push((t, extent2.sqrt()));
     }
     let med = median(&mut extents.iter().map(|&(_, e)| e).filter(|e| e.is_finite()).collect::<Vec<_>>())
         .unwrap_or(f64::NAN);

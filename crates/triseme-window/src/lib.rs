@@ -497,15 +497,60 @@ impl Adam {
         Adam { m: vec![0.0; n], v: vec![0.0; n] }
     }
 
+    /// The bias-corrected step size of step `t`.
+    fn rate(lr: f64, t: i32) -> f32 {
+        let (b1, b2) = (0.9f64, 0.999f64);
+        (lr * (1.0 - b2.powi(t)).sqrt() / (1.0 - b1.powi(t))) as f32
+    }
+
     #[inline(always)]
     fn step(&mut self, w: &mut [f32], g: &[f32], lr: f64, t: i32) {
-        let (b1, b2, eps) = (0.9f64, 0.999f64, 1e-8f64);
-        let lr_t = (lr * (1.0 - b2.powi(t)).sqrt() / (1.0 - b1.powi(t))) as f32;
-        for (((w, &g), m), v) in w.iter_mut().zip(g).zip(self.m.iter_mut()).zip(self.v.iter_mut()) {
+        Adam::update(w, g, &mut self.m, &mut self.v, Adam::rate(lr, t));
+    }
+
+    /// One Adam update of `w` with gradient `g` and moments `m`, `v` (equal lengths).
+    #[inline(always)]
+    fn update(w: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32], lr_t: f32) {
+        let eps = 1e-8f64;
+        for (((w, &g), m), v) in w.iter_mut().zip(g).zip(m.iter_mut()).zip(v.iter_mut()) {
             *m = 0.9 * *m + 0.1 * g;
             *v = 0.999 * *v + 0.001 * g * g;
             *w -= lr_t * *m / (v.sqrt() + eps as f32);
         }
+    }
+}
+
+/// For each input unit, the batch rows whose input has it on, in batch order (compressed rows).
+struct Inverted {
+    start: Vec<u32>,
+    rows: Vec<u32>,
+}
+
+impl Inverted {
+    /// From the batch's active inputs, row after row (`flat`), and each row's end (`ends`).
+    fn new(features: usize, flat: &[usize], ends: &[usize]) -> Inverted {
+        let mut start = vec![0u32; features + 1];
+        for &x in flat {
+            start[x + 1] += 1;
+        }
+        for x in 0..features {
+            start[x + 1] += start[x];
+        }
+        let mut next = start.clone();
+        let mut rows = vec![0u32; flat.len()];
+        let mut begin = 0;
+        for (r, &end) in ends.iter().enumerate() {
+            for &x in &flat[begin..end] {
+                rows[next[x] as usize] = r as u32;
+                next[x] += 1;
+            }
+            begin = end;
+        }
+        Inverted { start, rows }
+    }
+
+    fn of(&self, x: usize) -> &[u32] {
+        &self.rows[self.start[x] as usize..self.start[x + 1] as usize]
     }
 }
 
@@ -522,6 +567,9 @@ struct Forward {
     h1: Vec<f32>,
     h2: Vec<f32>,
     out: Vec<f32>,
+    /// The batch's active inputs, row after row, and where each row's end.
+    flat: Vec<usize>,
+    ends: Vec<usize>,
 }
 
 impl Mlp {
@@ -566,10 +614,22 @@ impl Mlp {
     #[inline(always)]
     fn forward_inline(&self, actives: &[&[usize]], par: Par) -> Forward {
         let (h, q, n) = (self.hidden, self.spec.outputs(), actives.len());
+        // The batch's active inputs gathered into one array first: its rows lie scattered over
+        // the training set, and independent loads overlap where the sums below would wait on
+        // each.
+        let mut flat = Vec::with_capacity(n * self.spec.input_frames);
+        let mut ends = Vec::with_capacity(n);
+        for act in actives {
+            flat.extend_from_slice(act);
+            ends.push(flat.len());
+        }
         let mut h1 = vec![0.0f32; n * h];
-        for (row, act) in h1.chunks_exact_mut(h).zip(actives) {
+        let mut begin = 0;
+        for (row, &end) in h1.chunks_exact_mut(h).zip(&ends) {
             row.copy_from_slice(&self.b1);
-            for &x in *act {
+            let act = &flat[begin..end];
+            begin = end;
+            for &x in act {
                 row.iter_mut().zip(&self.w1[x * h..(x + 1) * h]).for_each(|(o, w)| *o += w);
             }
             row.iter_mut().for_each(|v| *v = v.max(0.0));
@@ -585,7 +645,7 @@ impl Mlp {
             row.copy_from_slice(&self.b3);
         }
         matmul(rm_mut(&mut out, n, q), Accum::Add, rm(&h2, n, h), rm(&self.w3, h, q), 1.0, par);
-        Forward { h1, h2, out }
+        Forward { h1, h2, out, flat, ends }
     }
 
     /// Trains on every valid window of `seqs`.
@@ -760,16 +820,28 @@ impl Mlp {
                 *d = 0.0
             }
         });
-        let mut g1 = self.w1.iter().map(|w| alpha * w * inv).collect::<Vec<f32>>();
         let mut gb1 = vec![0.0f32; h];
-        for (row, act) in d1.chunks_exact(h).zip(&acts) {
-            for &x in *act {
-                g1[x * h..(x + 1) * h].iter_mut().zip(row).for_each(|(g, d)| *g += d * inv);
-            }
+        for row in d1.chunks_exact(h) {
             gb1.iter_mut().zip(row).for_each(|(g, d)| *g += d * inv);
         }
         let (lr, t) = (step.learning_rate, step.count);
-        adam[0].step(&mut self.w1, &g1, lr, t);
+        // Layer 1's weights: row `x`'s gradient is its L2 term plus δ1 of each batch row whose
+        // input `x` is on, added in batch order, and its Adam step follows at once — one pass
+        // over the weights and moments instead of a full gradient array written, scattered into
+        // and read again (the same operations in the same order, so the same bits).
+        let rows = Inverted::new(self.spec.features(), &fw.flat, &fw.ends);
+        let mut g = vec![0.0f32; h];
+        let lr_t = Adam::rate(lr, t);
+        let (m1, v1) = (&mut adam[0].m, &mut adam[0].v);
+        for (x, ((w, m), v)) in
+            self.w1.chunks_exact_mut(h).zip(m1.chunks_exact_mut(h)).zip(v1.chunks_exact_mut(h)).enumerate()
+        {
+            g.iter_mut().zip(&*w).for_each(|(g, w)| *g = alpha * w * inv);
+            for &r in rows.of(x) {
+                g.iter_mut().zip(&d1[r as usize * h..(r as usize + 1) * h]).for_each(|(g, d)| *g += d * inv);
+            }
+            Adam::update(w, &g, m, v, lr_t);
+        }
         adam[1].step(&mut self.b1, &gb1, lr, t);
         adam[2].step(&mut self.w2, &g2, lr, t);
         adam[3].step(&mut self.b2, &gb2, lr, t);
