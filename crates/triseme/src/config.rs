@@ -352,14 +352,18 @@ impl Default for TargetConfig {
             hidden: 256,
             alpha: 1e-1,
             seeds: 2,
-            // Early stopping (patience 2) ends each MLP after 6–9 epochs on GRID. Capped at 5
-            // epochs the build is ~25 % cheaper but the synthesis worse (issue 17,
-            // docs/benchmarks.md), so the cap stays off.
+            // Early stopping ends each MLP after 5–7 epochs on GRID. Capped at 5 epochs the
+            // build is cheaper but the synthesis worse (issue 17, docs/benchmarks.md), so the
+            // cap stays off.
             max_epochs: 60,
-            // 3× scikit-learn's step and patience 2 (issue 17): the validation R² peaks after 3–5
-            // epochs instead of 5–9 and as high.
+            // 3× scikit-learn's step (issue 17): the validation R² peaks after 3–5 epochs
+            // instead of 5–9 and as high.
             learning_rate: 3e-3,
-            patience: 2,
+            // Stop at the first epoch without a gain (issue 17): on GRID only one of the six
+            // MLPs had gained again after a dip, and by 0.0005 of R²; a fifth of the epochs
+            // goes, with validation, held-out and live LVE within ±0.1 % and audio 1.5 % worse
+            // (docs/benchmarks.md). Bundles built before 2026-12-24 trained with 2.
+            patience: 1,
             batch: 256,
             decay: 1.0,
             max_frames: TargetConfig::DEFAULT_MAX_FRAMES,
