@@ -361,8 +361,9 @@ impl Default for TargetConfig {
             learning_rate: 3e-3,
             // Stop at the first epoch without a gain (issue 17): on GRID only one of the six
             // MLPs had gained again after a dip, and by 0.0005 of R²; a fifth of the epochs
-            // goes, with validation, held-out and live LVE within ±0.1 % and audio 1.5 % worse
-            // (docs/benchmarks.md). Bundles built before 2026-12-24 trained with 2.
+            // goes, with the validation and held-out LVE within 0.1 % and the 40 WAVs' audio
+            // routes 1.2–1.5 % worse (docs/benchmarks.md). Bundles built before 2026-12-24
+            // trained with 2.
             patience: 1,
             batch: 256,
             decay: 1.0,
