@@ -280,8 +280,10 @@ pub struct TargetConfig {
     /// default, so bundles built before these keys existed keep their bytes.
     #[serde(skip_serializing_if = "is_default_step")]
     pub learning_rate: f64,
-    /// Stop an MLP after this many epochs without a gain in validation R².
-    #[serde(skip_serializing_if = "is_default_patience")]
+    /// Stop an MLP after this many epochs without a gain in validation R². Always written to the
+    /// configuration text: its default changed from 2 to 1 (2026-12-24), so a stored
+    /// configuration without the key is an older bundle's, trained with 2 (or, before commit
+    /// e9d790c, 6; `docs/config.md`).
     pub patience: usize,
     /// Mini-batch size.
     #[serde(skip_serializing_if = "is_default_batch")]
@@ -303,10 +305,6 @@ pub struct TargetConfig {
 
 fn is_default_step(v: &f64) -> bool {
     *v == TargetConfig::default().learning_rate
-}
-
-fn is_default_patience(v: &usize) -> bool {
-    *v == TargetConfig::default().patience
 }
 
 fn is_default_batch(v: &usize) -> bool {

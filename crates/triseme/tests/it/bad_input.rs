@@ -409,6 +409,16 @@ fn corpora_the_build_cannot_use() {
 }
 
 #[test]
+fn the_target_patience_is_written_even_at_its_default() {
+    // Its default changed (2 → 1), so a configuration text must say which one a model used.
+    let text = BuildConfig::default().to_toml();
+    assert!(text.contains("patience = 1"), "{text}");
+    let two = BuildConfig::parse("[target]\npatience = 2\n", "p.toml").unwrap();
+    assert!(two.to_toml().contains("patience = 2"), "{}", two.to_toml());
+    assert_eq!(BuildConfig::parse(&two.to_toml(), "round trip").unwrap().target.patience, 2);
+}
+
+#[test]
 fn further_target_windows_are_checked_and_kept_in_the_config_text() {
     let mixed = BuildConfig::parse("[target]\nextra_input_frames = [15, 31]\n", "mixed.toml").unwrap();
     assert_eq!(mixed.target.extra_input_frames, vec![15, 31]);
