@@ -1,9 +1,11 @@
 //! k-nearest-neighbour search with kiddo's immutable k-d tree.
 //!
-//! kiddo's trees have the dimension as a const generic, so points are zero-padded to the next
-//! supported width (2, 4, 8, 16, 32 or 64 columns); padding with zeros leaves every Euclidean
-//! distance unchanged. Items are `u32` (kiddo's default), so an index holds at most `u32::MAX`
-//! points.
+//! kiddo's trees have the dimension as a const generic. Up to 16 columns the tree has the data's
+//! own width; wider points are zero-padded to 32 or 64 columns (padding with zeros leaves every
+//! Euclidean distance unchanged). kiddo splits on the dimensions in turn (`level % K`), so a
+//! padded column wastes every `K`-th level of the tree: a 12-D set in a 16-wide tree took 25 %
+//! more query time than in a 12-wide one (`docs/lle.md`). Items are `u32` (kiddo's default), so
+//! an index holds at most `u32::MAX` points.
 
 use std::num::NonZeroUsize;
 
@@ -16,14 +18,51 @@ use crate::LleError;
 /// Largest number of columns the index supports.
 pub const MAX_DIM: usize = 64;
 
-enum Tree {
-    D2(ImmutableKdTree<f64, 2>),
-    D4(ImmutableKdTree<f64, 4>),
-    D8(ImmutableKdTree<f64, 8>),
-    D16(ImmutableKdTree<f64, 16>),
-    D32(ImmutableKdTree<f64, 32>),
-    D64(ImmutableKdTree<f64, 64>),
+/// One tree per supported width: the data's own up to 16 columns, then 32 and 64.
+macro_rules! trees {
+    ($($v:ident = $k:literal),* $(,)?) => {
+        enum Tree {
+            $($v(ImmutableKdTree<f64, $k>),)*
+        }
+
+        impl Tree {
+            fn build(points: &Matrix) -> Result<Tree, LleError> {
+                let dim = points.cols();
+                $(if dim <= $k {
+                    return Ok(Tree::$v(build::<$k>(points)?));
+                })*
+                Err(LleError::UnsupportedDimension { dim, max: MAX_DIM })
+            }
+
+            fn query(&self, q: &[f64], k: usize) -> Vec<(u32, f64)> {
+                match self {
+                    $(Tree::$v(t) => query(t, q, k),)*
+                }
+            }
+        }
+    };
 }
+
+trees!(
+    D1 = 1,
+    D2 = 2,
+    D3 = 3,
+    D4 = 4,
+    D5 = 5,
+    D6 = 6,
+    D7 = 7,
+    D8 = 8,
+    D9 = 9,
+    D10 = 10,
+    D11 = 11,
+    D12 = 12,
+    D13 = 13,
+    D14 = 14,
+    D15 = 15,
+    D16 = 16,
+    D32 = 32,
+    D64 = 64,
+);
 
 /// A k-d tree over the rows of a matrix.
 pub struct KnnIndex {
@@ -80,14 +119,7 @@ impl KnnIndex {
                 expected: "at most u32::MAX rows",
             });
         }
-        let tree = match dim {
-            0..=2 => Tree::D2(build(points)?),
-            3..=4 => Tree::D4(build(points)?),
-            5..=8 => Tree::D8(build(points)?),
-            9..=16 => Tree::D16(build(points)?),
-            17..=32 => Tree::D32(build(points)?),
-            _ => Tree::D64(build(points)?),
-        };
+        let tree = Tree::build(points)?;
         Ok(KnnIndex { tree, dim, len: points.rows() })
     }
 
@@ -113,17 +145,8 @@ impl KnnIndex {
     pub fn nearest(&self, q: &[f64], k: usize) -> Vec<(usize, f64)> {
         assert_eq!(q.len(), self.dim, "query length");
         let k = k.min(self.len);
-        let mut out: Vec<(usize, f64)> = match &self.tree {
-            Tree::D2(t) => query(t, q, k),
-            Tree::D4(t) => query(t, q, k),
-            Tree::D8(t) => query(t, q, k),
-            Tree::D16(t) => query(t, q, k),
-            Tree::D32(t) => query(t, q, k),
-            Tree::D64(t) => query(t, q, k),
-        }
-        .into_iter()
-        .map(|(i, d)| (i as usize, d))
-        .collect();
+        let mut out: Vec<(usize, f64)> =
+            self.tree.query(q, k).into_iter().map(|(i, d)| (i as usize, d)).collect();
         // Deterministic order under ties: by distance, then index.
         out.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
         out

@@ -23,8 +23,8 @@ fn brute(points: &Matrix, q: &[f64], k: usize) -> Vec<(usize, f64)> {
 
 #[test]
 fn nearest_equals_brute_force_in_padded_and_exact_widths() {
-    // 3 and 5 columns are zero-padded to the tree's width 4 and 8; 8 is exact.
-    for (dim, seed) in [(1, 1), (3, 2), (5, 3), (8, 4), (11, 5)] {
+    // Up to 16 columns the tree has the data's width; 17 and 40 are zero-padded to 32 and 64.
+    for (dim, seed) in [(1, 1), (3, 2), (5, 3), (8, 4), (11, 5), (16, 6), (17, 7), (40, 8), (64, 9)] {
         let pts = random_points(700, dim, seed);
         let index = KnnIndex::new(&pts).unwrap();
         let queries = random_points(40, dim, seed + 100);
