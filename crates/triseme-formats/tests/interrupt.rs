@@ -30,4 +30,13 @@ fn remove_in_flight_deletes_the_temporary_file_of_a_write_in_progress() {
     });
     assert!(r.is_err());
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    // After the handler has run, the process is exiting: a write that starts now creates no
+    // temporary the handler could no longer see (CI once found `.out.*.tmp` left by a SIGTERM
+    // that landed between a temporary's creation and its listing).
+    let e = atomic::write_with(&target, |w| w.write_all(b"late")).unwrap_err();
+    assert_eq!(e.kind(), std::io::ErrorKind::Interrupted, "{e}");
+    let e = atomic::replace_dir_with(&seq, |_| Ok::<(), std::io::Error>(())).unwrap_err();
+    assert_eq!(e.kind(), std::io::ErrorKind::Interrupted, "{e}");
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    assert!(atomic::in_flight().is_empty());
 }

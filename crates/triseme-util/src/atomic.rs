@@ -24,9 +24,29 @@ pub fn interrupted() -> bool {
     INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst)
 }
 
-fn track(path: &Path) {
-    if let Ok(mut g) = IN_FLIGHT.lock() {
-        g.push(path.to_path_buf());
+/// Creates a temporary file or folder with `create` while holding the in-flight list's lock and
+/// records its path there before the lock is released. A signal handler's
+/// [`remove_in_flight`] then either sees the new temporary or runs before it is created, never
+/// in between (a temporary made but not yet listed was left behind by a SIGTERM that landed
+/// there). After [`remove_in_flight`] has run, nothing new is created: the process is exiting.
+fn create_tracked<T>(create: impl FnOnce() -> io::Result<T>, path_of: impl Fn(&T) -> &Path) -> io::Result<T> {
+    let interrupted_error = || {
+        io::Error::new(
+            io::ErrorKind::Interrupted,
+            "interrupted: the process is exiting, nothing more is written",
+        )
+    };
+    match IN_FLIGHT.lock() {
+        Ok(mut g) => {
+            if interrupted() {
+                return Err(interrupted_error());
+            }
+            let made = create()?;
+            g.push(path_of(&made).to_path_buf());
+            Ok(made)
+        }
+        // A poisoned lock: a thread panicked while holding it; write untracked.
+        Err(_) => create(),
     }
 }
 
@@ -131,9 +151,8 @@ where
         };
         return Err(io::Error::new(io::ErrorKind::NotFound, message).into());
     }
-    let temp = builder.tempfile_in(dir)?;
+    let temp = create_tracked(|| builder.tempfile_in(dir), |t| t.path())?;
     let temp_path = temp.path().to_path_buf();
-    track(&temp_path);
     // On any early return `temp` is dropped, which deletes the temporary file.
     let result = (|| {
         let mut buffered = BufWriter::new(temp);
@@ -177,9 +196,11 @@ where
     let mut prefix = std::ffi::OsString::from(".");
     prefix.push(name);
     prefix.push(".");
-    let temp = tempfile::Builder::new().prefix(&prefix).suffix(".tmp").tempdir_in(parent)?;
+    let temp = create_tracked(
+        || tempfile::Builder::new().prefix(&prefix).suffix(".tmp").tempdir_in(parent),
+        |t| t.path(),
+    )?;
     let temp_path = temp.path().to_path_buf();
-    track(&temp_path);
     let result = (|| {
         fill(&temp_path)?;
         #[cfg(unix)]
@@ -192,12 +213,23 @@ where
             let mut old_name = prefix.clone();
             old_name.push(format!("{}.old", std::process::id()));
             let old = parent.join(old_name);
-            std::fs::rename(dir, &old)?;
-            if let Err(e) = std::fs::rename(&temp_path, dir) {
-                let _ = std::fs::rename(&old, dir);
-                return Err(e.into());
+            {
+                // The two renames under the in-flight lock: a signal handler waits until the new
+                // folder is in place (or the old one is back), so `dir` is never left missing
+                // with its old contents under a hidden name.
+                let mut listed = IN_FLIGHT.lock().ok();
+                std::fs::rename(dir, &old)?;
+                if let Err(e) = std::fs::rename(&temp_path, dir) {
+                    let _ = std::fs::rename(&old, dir);
+                    return Err(e.into());
+                }
+                // The old folder is garbage now; an interruption while it is removed removes it.
+                if let Some(g) = listed.as_mut() {
+                    g.push(old.clone());
+                }
             }
             let _ = std::fs::remove_dir_all(&old);
+            untrack(&old);
         } else {
             std::fs::rename(&temp_path, dir)?;
         }
