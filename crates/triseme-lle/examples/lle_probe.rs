@@ -44,6 +44,44 @@ fn main() {
                 th.kept.len()
             );
         }
+        "cmp-thin" => {
+            // The subset chosen by distance thinning (threshold bisected to about
+            // `subset_points` kept samples) instead of a time stride, against the exact fit.
+            let a = run(EigenSolver::Direct);
+            let b = run(EigenSolver::Subset);
+            let c = compare::principal_cosines(a.coordinates(), b.coordinates()).expect("angles");
+            println!("cosines direct vs stride subset: {c:?}");
+            let t = Instant::now();
+            let (mut lo, mut hi) = (0.0f64, 1.0f64);
+            while triseme_lle::thin(&pts, hi).expect("thin").kept.len() > subset_points {
+                hi *= 2.0;
+            }
+            let mut th = triseme_lle::thin(&pts, hi).expect("thin");
+            for _ in 0..30 {
+                let mid = 0.5 * (lo + hi);
+                let t = triseme_lle::thin(&pts, mid).expect("thin");
+                if t.kept.len() > subset_points {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                    th = t;
+                }
+                if th.kept.len() * 100 >= subset_points * 99 {
+                    break;
+                }
+            }
+            let kept = th.kept_points(&pts);
+            let lle = LleParams { solver: EigenSolver::Direct, ..LleParams::default() }.validate().expect("params");
+            let fit = lle.fit(&kept).expect("thinned fit");
+            let placed = fit.place_all(&pts).expect("placement");
+            println!(
+                "thinned subset: threshold {hi:.5}, {} kept, {:.2}s",
+                th.kept.len(),
+                t.elapsed().as_secs_f64()
+            );
+            let c = compare::principal_cosines(a.coordinates(), &placed).expect("angles");
+            println!("cosines direct vs thinned subset: {c:?}");
+        }
         "direct" => drop(run(EigenSolver::Direct)),
         "subset" => drop(run(EigenSolver::Subset)),
         _ => drop(run(EigenSolver::Auto)),
