@@ -158,6 +158,14 @@ impl KnnIndex {
     pub fn neighbours_of_all(&self, points: &Matrix, k: usize) -> Vec<u32> {
         assert_eq!(points.rows(), self.len, "points must be the indexed points");
         assert!(k < self.len, "k must be below the number of points");
+        if brute_force_pays(points.rows(), points.cols()) {
+            return brute_table(points, k);
+        }
+        self.tree_table(points, k)
+    }
+
+    /// [`KnnIndex::neighbours_of_all`] through the k-d tree.
+    fn tree_table(&self, points: &Matrix, k: usize) -> Vec<u32> {
         let mut out = vec![0u32; points.rows() * k];
         out.par_chunks_mut(k).enumerate().for_each(|(i, dst)| {
             let found = self.nearest(points.row(i), k + 1);
@@ -171,5 +179,205 @@ impl KnnIndex {
             debug_assert_eq!(j, k);
         });
         out
+    }
+}
+
+/// Whether the all-points table of `n` points in `dim` columns is computed by brute force
+/// ([`brute_table`], `n² · dim` work) rather than through the tree: above 16 columns (the tree
+/// is zero-padded to 32 or 64 columns, and a k-d tree prunes little in so many dimensions) and
+/// up to [`BRUTE_POINTS_PER_COLUMN`] points per column. Measured on 6-branch stars (`docs/lle.md`,
+/// "k-NN above 16 columns"): at 10,000 points the queries took 0.19 s either way at 17 columns,
+/// 0.29 s (tree) against 0.21 s (brute force) at 27 and 0.95 s against 0.49 s at 64; at 30,000
+/// points 1.84 s against 1.92 s at 27 and 7.9 s against 4.7 s at 64. The choice changes only
+/// the time: the tables are the same (under exact ties the tree may pick any of the tied
+/// points, brute force the lowest indices).
+fn brute_force_pays(n: usize, dim: usize) -> bool {
+    dim > 16 && n <= BRUTE_POINTS_PER_COLUMN * dim
+}
+
+/// Brute force is used up to this many points per column (23,490 at 27 columns, 55,680 at 64).
+const BRUTE_POINTS_PER_COLUMN: usize = 870;
+
+/// Queries handled together: each block of the points' columns is read once for all of them.
+const QUERY_BLOCK: usize = 8;
+
+/// Points whose distances are accumulated at once (per query, one `f64` each).
+const POINT_BLOCK: usize = 256;
+
+/// The `k` nearest other rows of every row by brute force, exactly as the tree gives them: the
+/// same squared distances bit for bit (the sum over the columns in order of `(q − x)²`, as
+/// kiddo's `SquaredEuclidean` adds them; padding zeros add nothing), the `k + 1` nearest by
+/// (distance, index), the row itself left out by index.
+fn brute_table(points: &Matrix, k: usize) -> Vec<u32> {
+    let (n, dim) = (points.rows(), points.cols());
+    // Column-major copy: a query's distances to a block of points vectorise across the points.
+    let mut cols = vec![0.0f64; n * dim];
+    for (j, r) in points.iter_rows().enumerate() {
+        for (c, &v) in r.iter().enumerate() {
+            cols[c * n + j] = v;
+        }
+    }
+    let k1 = k + 1;
+    let mut out = vec![0u32; n * k];
+    out.par_chunks_mut(QUERY_BLOCK * k).enumerate().for_each(|(b, dst)| {
+        let first = b * QUERY_BLOCK;
+        let rows = dst.len() / k;
+        let found = nearest_block(&cols, n, dim, points, first, rows, k1);
+        for (r, (best, dst)) in found.iter().zip(dst.chunks_exact_mut(k)).enumerate() {
+            let i = (first + r) as u32;
+            let mut j = 0;
+            for &(_, idx) in best {
+                if idx != i && j < k {
+                    dst[j] = idx;
+                    j += 1;
+                }
+            }
+            debug_assert_eq!(j, k);
+        }
+    });
+    out
+}
+
+/// The `k1` nearest points (by squared distance, then index) of rows `first..first + rows` of
+/// `points`, against all `n` points stored column by column in `cols`.
+fn nearest_block(
+    cols: &[f64],
+    n: usize,
+    dim: usize,
+    points: &Matrix,
+    first: usize,
+    rows: usize,
+    k1: usize,
+) -> Vec<Vec<(f64, u32)>> {
+    struct Op<'a> {
+        cols: &'a [f64],
+        n: usize,
+        dim: usize,
+        points: &'a Matrix,
+        first: usize,
+        rows: usize,
+        k1: usize,
+    }
+    impl pulp::WithSimd for Op<'_> {
+        type Output = Vec<Vec<(f64, u32)>>;
+        #[inline(always)]
+        fn with_simd<S: pulp::Simd>(self, _simd: S) -> Self::Output {
+            nearest_block_inline(self.cols, self.n, self.dim, self.points, self.first, self.rows, self.k1)
+        }
+    }
+    pulp::Arch::new().dispatch(Op { cols, n, dim, points, first, rows, k1 })
+}
+
+/// [`nearest_block`]'s body, compiled for the widest SIMD the CPU has (`pulp`). The compiler
+/// vectorises the sums across points without reordering or fusing them, so the distances are
+/// the same bits on every CPU.
+#[inline(always)]
+fn nearest_block_inline(
+    cols: &[f64],
+    n: usize,
+    dim: usize,
+    points: &Matrix,
+    first: usize,
+    rows: usize,
+    k1: usize,
+) -> Vec<Vec<(f64, u32)>> {
+    let mut best: Vec<Vec<(f64, u32)>> = (0..rows).map(|_| Vec::with_capacity(k1 + 1)).collect();
+    let mut acc = [[0.0f64; POINT_BLOCK]; QUERY_BLOCK];
+    let queries: Vec<&[f64]> = (0..rows).map(|r| points.row(first + r)).collect();
+    let mut start = 0;
+    while start < n {
+        let m = POINT_BLOCK.min(n - start);
+        for a in acc.iter_mut().take(rows) {
+            a[..m].iter_mut().for_each(|v| *v = 0.0);
+        }
+        for c in 0..dim {
+            let seg = &cols[c * n + start..c * n + start + m];
+            for (a, q) in acc.iter_mut().zip(&queries) {
+                let qc = q[c];
+                for (v, &x) in a[..m].iter_mut().zip(seg) {
+                    let d = qc - x;
+                    *v += d * d;
+                }
+            }
+        }
+        for (a, list) in acc.iter().zip(best.iter_mut()) {
+            let mut cutoff = if list.len() < k1 { f64::INFINITY } else { list[k1 - 1].0 };
+            for (j, &d) in a[..m].iter().enumerate() {
+                // Strictly below: an equal distance at a later index does not displace an
+                // earlier one (the order is by distance, then index).
+                if d < cutoff {
+                    let at = list.partition_point(|e| e.0 <= d);
+                    list.insert(at, (d, (start + j) as u32));
+                    list.truncate(k1);
+                    if list.len() == k1 {
+                        cutoff = list[k1 - 1].0;
+                    }
+                }
+            }
+        }
+        start += m;
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// Random rows, a quarter of them clustered around seven centres (near ties), and, with
+    /// `duplicates`, three exact copies of row 10.
+    fn points(n: usize, dim: usize, seed: u64, duplicates: bool) -> Matrix {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut data: Vec<f64> = (0..n * dim).map(|_| rng.random::<f64>()).collect();
+        for r in 0..n / 4 {
+            for c in 0..dim {
+                data[r * dim + c] = data[(r % 7) * dim + c] + 1e-6 * rng.random::<f64>();
+            }
+        }
+        if duplicates {
+            for r in [n - 1, n - 2, n - 3] {
+                let (a, b) = data.split_at_mut(r * dim);
+                b[..dim].copy_from_slice(&a[dim * 10..dim * 11]);
+            }
+        }
+        Matrix::new(n, dim, data).unwrap()
+    }
+
+    fn sq(a: &[f64], b: &[f64]) -> f64 {
+        a.iter().zip(b).fold(0.0, |s, (x, y)| s + (x - y) * (x - y))
+    }
+
+    /// Brute force and the tree give the same table, entry for entry, at exact and padded
+    /// widths, without exact ties.
+    #[test]
+    fn the_brute_force_table_is_the_tree_table() {
+        for (n, dim, seed) in [(700, 17, 1u64), (1_000, 27, 2), (513, 40, 3), (300, 64, 4), (600, 5, 5)] {
+            let pts = points(n, dim, seed, false);
+            let index = KnnIndex::new(&pts).unwrap();
+            for k in [1, 6, 12] {
+                assert_eq!(brute_table(&pts, k), index.tree_table(&pts, k), "n {n}, dim {dim}, k {k}");
+            }
+        }
+    }
+
+    /// Under exact ties the tree may return any of the tied points; brute force returns the
+    /// lowest indices. Both are nearest-neighbour tables: the same distances row by row.
+    #[test]
+    fn with_exact_duplicates_both_tables_hold_the_same_distances() {
+        for (n, dim, seed) in [(700, 17, 1u64), (1_000, 27, 2)] {
+            let pts = points(n, dim, seed, true);
+            let index = KnnIndex::new(&pts).unwrap();
+            let k = 6;
+            let (b, t) = (brute_table(&pts, k), index.tree_table(&pts, k));
+            for i in 0..n {
+                let d = |table: &[u32]| -> Vec<f64> {
+                    table[i * k..(i + 1) * k].iter().map(|&j| sq(pts.row(i), pts.row(j as usize))).collect()
+                };
+                assert_eq!(d(&b), d(&t), "row {i}");
+                assert!(!b[i * k..(i + 1) * k].contains(&(i as u32)));
+            }
+        }
     }
 }
