@@ -71,7 +71,8 @@ fn main() {
                 }
             }
             let kept = th.kept_points(&pts);
-            let lle = LleParams { solver: EigenSolver::Direct, ..LleParams::default() }.validate().expect("params");
+            let lle =
+                LleParams { solver: EigenSolver::Direct, ..LleParams::default() }.validate().expect("params");
             let fit = lle.fit(&kept).expect("thinned fit");
             let placed = fit.place_all(&pts).expect("placement");
             println!(

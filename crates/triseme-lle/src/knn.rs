@@ -184,37 +184,49 @@ impl KnnIndex {
 
 /// Whether the all-points table of `n` points in `dim` columns is computed by brute force
 /// ([`brute_table`], `n² · dim` work) rather than through the tree: above 16 columns (the tree
-/// is zero-padded to 32 or 64 columns, and a k-d tree prunes little in so many dimensions) and
-/// up to [`BRUTE_POINTS_PER_COLUMN`] points per column. Measured on 6-branch stars (`docs/lle.md`,
-/// "k-NN above 16 columns"): at 10,000 points the queries took 0.19 s either way at 17 columns,
-/// 0.29 s (tree) against 0.21 s (brute force) at 27 and 0.95 s against 0.49 s at 64; at 30,000
-/// points 1.84 s against 1.92 s at 27 and 7.9 s against 4.7 s at 64. The choice changes only
-/// the time: the tables are the same (under exact ties the tree may pick any of the tied
-/// points, brute force the lowest indices).
+/// is zero-padded to 32 or 64 columns, splits on the columns in turn and prunes little) and up to
+/// [`BRUTE_POINTS_PER_COLUMN`] points per column. Measured on one core on 6-branch stars
+/// (`docs/lle.md`, "k-NN above 16 columns"), tree against brute force: 10,000 points, 27 columns
+/// 0.52–0.56 s against 0.25–0.26 s; 30,000 points, 17 columns 2.9 s against 1.6 s, 27 columns
+/// 5.9 s against 2.9 s; 50,000 points, 17 columns 12.1 s against 4.6 s; 60,000 points, 27
+/// columns 23.5 s against 8.5 s. At 12 and 16 columns the two are even, at 6 and 8 the tree is
+/// 2–4× faster. The choice changes only the time: the tables are the same (under exact ties the
+/// tree may pick any of the tied points, brute force the lowest indices).
 fn brute_force_pays(n: usize, dim: usize) -> bool {
     dim > 16 && n <= BRUTE_POINTS_PER_COLUMN * dim
 }
 
-/// Brute force is used up to this many points per column (23,490 at 27 columns, 55,680 at 64).
-const BRUTE_POINTS_PER_COLUMN: usize = 870;
+/// Brute force is used up to this many points per column (34,000 at 17 columns, 54,000 at 27,
+/// 128,000 at 64): as far as it was measured to win, not further, because on data of a low
+/// intrinsic dimension the tree's cost may grow more slowly than the `n^1.9` of these stars.
+const BRUTE_POINTS_PER_COLUMN: usize = 2000;
 
-/// Queries handled together: each block of the points' columns is read once for all of them.
-const QUERY_BLOCK: usize = 8;
+/// Queries of one register tile.
+const QUERY_TILE: usize = 4;
 
-/// Points whose distances are accumulated at once (per query, one `f64` each).
-const POINT_BLOCK: usize = 256;
+/// Points of one register tile (two AVX2 vectors of `f64`).
+const POINT_TILE: usize = 8;
+
+/// Queries handled by one task (their tiles read the same panels while they are in cache).
+const QUERY_BLOCK: usize = 64;
 
 /// The `k` nearest other rows of every row by brute force, exactly as the tree gives them: the
 /// same squared distances bit for bit (the sum over the columns in order of `(q − x)²`, as
 /// kiddo's `SquaredEuclidean` adds them; padding zeros add nothing), the `k + 1` nearest by
 /// (distance, index), the row itself left out by index.
+#[allow(clippy::needless_range_loop)] // packing: two indices per entry
 fn brute_table(points: &Matrix, k: usize) -> Vec<u32> {
     let (n, dim) = (points.rows(), points.cols());
-    // Column-major copy: a query's distances to a block of points vectorise across the points.
-    let mut cols = vec![0.0f64; n * dim];
-    for (j, r) in points.iter_rows().enumerate() {
-        for (c, &v) in r.iter().enumerate() {
-            cols[c * n + j] = v;
+    // Panels of POINT_TILE points, column after column, so that a tile's reads are contiguous;
+    // the last panel is filled up with copies of the last point (indices past n are skipped).
+    let panels = n.div_ceil(POINT_TILE);
+    let mut panel = vec![[0.0f64; POINT_TILE]; panels * dim];
+    for p in 0..panels {
+        for l in 0..POINT_TILE {
+            let j = (p * POINT_TILE + l).min(n - 1);
+            for (c, &v) in points.row(j).iter().enumerate() {
+                panel[p * dim + c][l] = v;
+            }
         }
     }
     let k1 = k + 1;
@@ -222,7 +234,7 @@ fn brute_table(points: &Matrix, k: usize) -> Vec<u32> {
     out.par_chunks_mut(QUERY_BLOCK * k).enumerate().for_each(|(b, dst)| {
         let first = b * QUERY_BLOCK;
         let rows = dst.len() / k;
-        let found = nearest_block(&cols, n, dim, points, first, rows, k1);
+        let found = nearest_block(&panel, n, dim, points, first, rows, k1);
         for (r, (best, dst)) in found.iter().zip(dst.chunks_exact_mut(k)).enumerate() {
             let i = (first + r) as u32;
             let mut j = 0;
@@ -239,9 +251,9 @@ fn brute_table(points: &Matrix, k: usize) -> Vec<u32> {
 }
 
 /// The `k1` nearest points (by squared distance, then index) of rows `first..first + rows` of
-/// `points`, against all `n` points stored column by column in `cols`.
+/// `points`, against all `n` points in `panel` ([`brute_table`]'s layout).
 fn nearest_block(
-    cols: &[f64],
+    panel: &[[f64; POINT_TILE]],
     n: usize,
     dim: usize,
     points: &Matrix,
@@ -250,7 +262,7 @@ fn nearest_block(
     k1: usize,
 ) -> Vec<Vec<(f64, u32)>> {
     struct Op<'a> {
-        cols: &'a [f64],
+        panel: &'a [[f64; POINT_TILE]],
         n: usize,
         dim: usize,
         points: &'a Matrix,
@@ -262,18 +274,33 @@ fn nearest_block(
         type Output = Vec<Vec<(f64, u32)>>;
         #[inline(always)]
         fn with_simd<S: pulp::Simd>(self, _simd: S) -> Self::Output {
-            nearest_block_inline(self.cols, self.n, self.dim, self.points, self.first, self.rows, self.k1)
+            nearest_block_inline(self.panel, self.n, self.dim, self.points, self.first, self.rows, self.k1)
         }
     }
-    pulp::Arch::new().dispatch(Op { cols, n, dim, points, first, rows, k1 })
+    pulp::Arch::new().dispatch(Op { panel, n, dim, points, first, rows, k1 })
 }
 
-/// [`nearest_block`]'s body, compiled for the widest SIMD the CPU has (`pulp`). The compiler
-/// vectorises the sums across points without reordering or fusing them, so the distances are
-/// the same bits on every CPU.
+/// Inserts point `j` at squared distance `d` into `list` (the `k1` nearest so far, ascending by
+/// (distance, index)) when it belongs there; returns the new cut-off distance.
 #[inline(always)]
+fn offer(list: &mut Vec<(f64, u32)>, d: f64, j: u32, k1: usize) -> f64 {
+    if list.len() == k1 && (d, j) >= (list[k1 - 1].0, list[k1 - 1].1) {
+        return list[k1 - 1].0;
+    }
+    let at = list.partition_point(|e| (e.0, e.1) < (d, j));
+    list.insert(at, (d, j));
+    list.truncate(k1);
+    if list.len() == k1 { list[k1 - 1].0 } else { f64::INFINITY }
+}
+
+/// [`nearest_block`]'s body, compiled for the widest SIMD the CPU has (`pulp`). A tile of
+/// QUERY_TILE queries × POINT_TILE points keeps its sums in registers over all columns; the
+/// compiler vectorises them across the points without reordering or fusing the operations, so
+/// the distances are the same bits on every CPU.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // fixed-size tile loops the compiler unrolls into registers
 fn nearest_block_inline(
-    cols: &[f64],
+    panel: &[[f64; POINT_TILE]],
     n: usize,
     dim: usize,
     points: &Matrix,
@@ -282,40 +309,51 @@ fn nearest_block_inline(
     k1: usize,
 ) -> Vec<Vec<(f64, u32)>> {
     let mut best: Vec<Vec<(f64, u32)>> = (0..rows).map(|_| Vec::with_capacity(k1 + 1)).collect();
-    let mut acc = [[0.0f64; POINT_BLOCK]; QUERY_BLOCK];
-    let queries: Vec<&[f64]> = (0..rows).map(|r| points.row(first + r)).collect();
-    let mut start = 0;
-    while start < n {
-        let m = POINT_BLOCK.min(n - start);
-        for a in acc.iter_mut().take(rows) {
-            a[..m].iter_mut().for_each(|v| *v = 0.0);
-        }
-        for c in 0..dim {
-            let seg = &cols[c * n + start..c * n + start + m];
-            for (a, q) in acc.iter_mut().zip(&queries) {
-                let qc = q[c];
-                for (v, &x) in a[..m].iter_mut().zip(seg) {
-                    let d = qc - x;
-                    *v += d * d;
-                }
+    let tiles = rows.div_ceil(QUERY_TILE);
+    let mut cutoff = vec![f64::INFINITY; tiles * QUERY_TILE];
+    // The queries, QUERY_TILE at a time, column after column (missing rows repeat the last).
+    let mut q = vec![[0.0f64; QUERY_TILE]; tiles * dim];
+    for t in 0..tiles {
+        for r in 0..QUERY_TILE {
+            let row = points.row(first + (t * QUERY_TILE + r).min(rows - 1));
+            for (c, &v) in row.iter().enumerate() {
+                q[t * dim + c][r] = v;
             }
         }
-        for (a, list) in acc.iter().zip(best.iter_mut()) {
-            let mut cutoff = if list.len() < k1 { f64::INFINITY } else { list[k1 - 1].0 };
-            for (j, &d) in a[..m].iter().enumerate() {
-                // Strictly below: an equal distance at a later index does not displace an
-                // earlier one (the order is by distance, then index).
-                if d < cutoff {
-                    let at = list.partition_point(|e| e.0 <= d);
-                    list.insert(at, (d, (start + j) as u32));
-                    list.truncate(k1);
-                    if list.len() == k1 {
-                        cutoff = list[k1 - 1].0;
+    }
+    // The panels from the queries' own onwards, then the earlier ones: in data stored in time
+    // order (frames) the nearest points are mostly near in index, so the cut-offs are tight
+    // early and few later points are inserted. The result does not depend on the order (the
+    // lists are ordered by (distance, index)).
+    let panels = panel.len() / dim.max(1);
+    let own = (first / POINT_TILE).min(panels.saturating_sub(1));
+    for p in (own..panels).chain(0..own) {
+        let xs = &panel[p * dim..(p + 1) * dim];
+        for (t, qs) in q.chunks_exact(dim).enumerate() {
+            let mut acc = [[0.0f64; POINT_TILE]; QUERY_TILE];
+            for (x, qc) in xs.iter().zip(qs) {
+                for r in 0..QUERY_TILE {
+                    for l in 0..POINT_TILE {
+                        let d = qc[r] - x[l];
+                        acc[r][l] += d * d;
+                    }
+                }
+            }
+            for r in 0..QUERY_TILE {
+                let qi = t * QUERY_TILE + r;
+                let cut = cutoff[qi];
+                if qi >= rows || !acc[r].iter().any(|&d| d <= cut) {
+                    continue;
+                }
+                for (l, &d) in acc[r].iter().enumerate() {
+                    let j = p * POINT_TILE + l;
+                    // At the cut-off distance a lower index still displaces a higher one.
+                    if d <= cutoff[qi] && j < n {
+                        cutoff[qi] = offer(&mut best[qi], d, j as u32, k1);
                     }
                 }
             }
         }
-        start += m;
     }
     best
 }
