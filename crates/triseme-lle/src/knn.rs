@@ -234,7 +234,7 @@ fn brute_table(points: &Matrix, k: usize) -> Vec<u32> {
     out.par_chunks_mut(QUERY_BLOCK * k).enumerate().for_each(|(b, dst)| {
         let first = b * QUERY_BLOCK;
         let rows = dst.len() / k;
-        let found = nearest_block(&panel, n, dim, points, first, rows, k1);
+        let found = Block { panel: &panel, n, dim, points, first, rows, k1 }.nearest();
         for (r, (best, dst)) in found.iter().zip(dst.chunks_exact_mut(k)).enumerate() {
             let i = (first + r) as u32;
             let mut j = 0;
@@ -250,34 +250,25 @@ fn brute_table(points: &Matrix, k: usize) -> Vec<u32> {
     out
 }
 
-/// The `k1` nearest points (by squared distance, then index) of rows `first..first + rows` of
-/// `points`, against all `n` points in `panel` ([`brute_table`]'s layout).
-fn nearest_block(
-    panel: &[[f64; POINT_TILE]],
+/// One task of [`brute_table`]: the `k1` nearest points (by squared distance, then index) of
+/// rows `first..first + rows` of `points`, against all `n` points in `panel` (its layout).
+#[derive(Clone, Copy)]
+struct Block<'a> {
+    panel: &'a [[f64; POINT_TILE]],
     n: usize,
     dim: usize,
-    points: &Matrix,
+    points: &'a Matrix,
     first: usize,
     rows: usize,
     k1: usize,
-) -> Vec<Vec<(f64, u32)>> {
-    struct Op<'a> {
-        panel: &'a [[f64; POINT_TILE]],
-        n: usize,
-        dim: usize,
-        points: &'a Matrix,
-        first: usize,
-        rows: usize,
-        k1: usize,
+}
+
+impl pulp::WithSimd for Block<'_> {
+    type Output = Vec<Vec<(f64, u32)>>;
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> Self::Output {
+        self.nearest_inline()
     }
-    impl pulp::WithSimd for Op<'_> {
-        type Output = Vec<Vec<(f64, u32)>>;
-        #[inline(always)]
-        fn with_simd<S: pulp::Simd>(self, _simd: S) -> Self::Output {
-            nearest_block_inline(self.panel, self.n, self.dim, self.points, self.first, self.rows, self.k1)
-        }
-    }
-    pulp::Arch::new().dispatch(Op { panel, n, dim, points, first, rows, k1 })
 }
 
 /// Inserts point `j` at squared distance `d` into `list` (the `k1` nearest so far, ascending by
@@ -293,69 +284,69 @@ fn offer(list: &mut Vec<(f64, u32)>, d: f64, j: u32, k1: usize) -> f64 {
     if list.len() == k1 { list[k1 - 1].0 } else { f64::INFINITY }
 }
 
-/// [`nearest_block`]'s body, compiled for the widest SIMD the CPU has (`pulp`). A tile of
-/// QUERY_TILE queries × POINT_TILE points keeps its sums in registers over all columns; the
-/// compiler vectorises them across the points without reordering or fusing the operations, so
-/// the distances are the same bits on every CPU.
-#[inline(always)]
-#[allow(clippy::needless_range_loop)] // fixed-size tile loops the compiler unrolls into registers
-fn nearest_block_inline(
-    panel: &[[f64; POINT_TILE]],
-    n: usize,
-    dim: usize,
-    points: &Matrix,
-    first: usize,
-    rows: usize,
-    k1: usize,
-) -> Vec<Vec<(f64, u32)>> {
-    let mut best: Vec<Vec<(f64, u32)>> = (0..rows).map(|_| Vec::with_capacity(k1 + 1)).collect();
-    let tiles = rows.div_ceil(QUERY_TILE);
-    let mut cutoff = vec![f64::INFINITY; tiles * QUERY_TILE];
-    // The queries, QUERY_TILE at a time, column after column (missing rows repeat the last).
-    let mut q = vec![[0.0f64; QUERY_TILE]; tiles * dim];
-    for t in 0..tiles {
-        for r in 0..QUERY_TILE {
-            let row = points.row(first + (t * QUERY_TILE + r).min(rows - 1));
-            for (c, &v) in row.iter().enumerate() {
-                q[t * dim + c][r] = v;
-            }
-        }
+impl Block<'_> {
+    /// The nearest points of the block's rows, compiled for the widest SIMD the CPU has.
+    fn nearest(self) -> Vec<Vec<(f64, u32)>> {
+        pulp::Arch::new().dispatch(self)
     }
-    // The panels from the queries' own onwards, then the earlier ones: in data stored in time
-    // order (frames) the nearest points are mostly near in index, so the cut-offs are tight
-    // early and few later points are inserted. The result does not depend on the order (the
-    // lists are ordered by (distance, index)).
-    let panels = panel.len() / dim.max(1);
-    let own = (first / POINT_TILE).min(panels.saturating_sub(1));
-    for p in (own..panels).chain(0..own) {
-        let xs = &panel[p * dim..(p + 1) * dim];
-        for (t, qs) in q.chunks_exact(dim).enumerate() {
-            let mut acc = [[0.0f64; POINT_TILE]; QUERY_TILE];
-            for (x, qc) in xs.iter().zip(qs) {
-                for r in 0..QUERY_TILE {
-                    for l in 0..POINT_TILE {
-                        let d = qc[r] - x[l];
-                        acc[r][l] += d * d;
-                    }
-                }
-            }
+
+    /// [`Block::nearest`]'s body, compiled for the widest SIMD the CPU has (`pulp`). A tile of
+    /// QUERY_TILE queries × POINT_TILE points keeps its sums in registers over all columns; the
+    /// compiler vectorises them across the points without reordering or fusing the operations,
+    /// so the distances are the same bits on every CPU.
+    #[inline(always)]
+    #[allow(clippy::needless_range_loop)] // fixed-size tile loops the compiler unrolls into registers
+    fn nearest_inline(self) -> Vec<Vec<(f64, u32)>> {
+        let Block { panel, n, dim, points, first, rows, k1 } = self;
+        let mut best: Vec<Vec<(f64, u32)>> = (0..rows).map(|_| Vec::with_capacity(k1 + 1)).collect();
+        let tiles = rows.div_ceil(QUERY_TILE);
+        let mut cutoff = vec![f64::INFINITY; tiles * QUERY_TILE];
+        // The queries, QUERY_TILE at a time, column after column (missing rows repeat the last).
+        let mut q = vec![[0.0f64; QUERY_TILE]; tiles * dim];
+        for t in 0..tiles {
             for r in 0..QUERY_TILE {
-                let qi = t * QUERY_TILE + r;
-                let cut = cutoff[qi];
-                if qi >= rows || !acc[r].iter().any(|&d| d <= cut) {
-                    continue;
+                let row = points.row(first + (t * QUERY_TILE + r).min(rows - 1));
+                for (c, &v) in row.iter().enumerate() {
+                    q[t * dim + c][r] = v;
                 }
-                for (l, &d) in acc[r].iter().enumerate() {
-                    let j = p * POINT_TILE + l;
-                    // At the cut-off distance a lower index still displaces a higher one.
-                    if d <= cutoff[qi] && j < n {
-                        cutoff[qi] = offer(&mut best[qi], d, j as u32, k1);
+            }
+        }
+        // The panels from the queries' own onwards, then the earlier ones: in data stored in time
+        // order (frames) the nearest points are mostly near in index, so the cut-offs are tight
+        // early and few later points are inserted. The result does not depend on the order (the
+        // lists are ordered by (distance, index)).
+        let panels = panel.len() / dim.max(1);
+        let own = (first / POINT_TILE).min(panels.saturating_sub(1));
+        for p in (own..panels).chain(0..own) {
+            let xs = &panel[p * dim..(p + 1) * dim];
+            for (t, qs) in q.chunks_exact(dim).enumerate() {
+                let mut acc = [[0.0f64; POINT_TILE]; QUERY_TILE];
+                for (x, qc) in xs.iter().zip(qs) {
+                    for r in 0..QUERY_TILE {
+                        for l in 0..POINT_TILE {
+                            let d = qc[r] - x[l];
+                            acc[r][l] += d * d;
+                        }
+                    }
+                }
+                for r in 0..QUERY_TILE {
+                    let qi = t * QUERY_TILE + r;
+                    let cut = cutoff[qi];
+                    if qi >= rows || !acc[r].iter().any(|&d| d <= cut) {
+                        continue;
+                    }
+                    for (l, &d) in acc[r].iter().enumerate() {
+                        let j = p * POINT_TILE + l;
+                        // At the cut-off distance a lower index still displaces a higher one.
+                        if d <= cutoff[qi] && j < n {
+                            cutoff[qi] = offer(&mut best[qi], d, j as u32, k1);
+                        }
                     }
                 }
             }
         }
+        best
     }
-    best
 }
 
 #[cfg(test)]
