@@ -63,10 +63,11 @@ fn untrack(path: &Path) {
 /// without finishing the writes (their targets are left as they were before).
 pub fn remove_in_flight() -> usize {
     INTERRUPTED.store(true, std::sync::atomic::Ordering::SeqCst);
-    let paths = match IN_FLIGHT.lock() {
-        Ok(mut g) => std::mem::take(&mut *g),
-        Err(_) => return 0,
-    };
+    // The lock is held until everything is removed: a folder's rename into place waits for it
+    // (`replace_dir_with`), so a removal that is under way never goes on inside a folder that
+    // has just become the target.
+    let Ok(mut listed) = IN_FLIGHT.lock() else { return 0 };
+    let paths = std::mem::take(&mut *listed);
     for p in &paths {
         if p.is_dir() {
             // The writing thread may still create a file in the folder while it is removed
@@ -209,25 +210,25 @@ where
             let mode = 0o777 & !current_umask();
             std::fs::set_permissions(&temp_path, std::fs::Permissions::from_mode(mode))?;
         }
+        // The renames under the in-flight lock: a signal handler's removal of the temporary
+        // folder is either over (the rename then fails, `dir` stays as it was) or waits until
+        // the new folder is in place (or the old one is back), so `dir` is never left missing,
+        // half removed or with its old contents under a hidden name.
+        let mut listed = IN_FLIGHT.lock().ok();
         if dir.exists() {
             let mut old_name = prefix.clone();
             old_name.push(format!("{}.old", std::process::id()));
             let old = parent.join(old_name);
-            {
-                // The two renames under the in-flight lock: a signal handler waits until the new
-                // folder is in place (or the old one is back), so `dir` is never left missing
-                // with its old contents under a hidden name.
-                let mut listed = IN_FLIGHT.lock().ok();
-                std::fs::rename(dir, &old)?;
-                if let Err(e) = std::fs::rename(&temp_path, dir) {
-                    let _ = std::fs::rename(&old, dir);
-                    return Err(e.into());
-                }
-                // The old folder is garbage now; an interruption while it is removed removes it.
-                if let Some(g) = listed.as_mut() {
-                    g.push(old.clone());
-                }
+            std::fs::rename(dir, &old)?;
+            if let Err(e) = std::fs::rename(&temp_path, dir) {
+                let _ = std::fs::rename(&old, dir);
+                return Err(e.into());
             }
+            // The old folder is garbage now; an interruption while it is removed removes it.
+            if let Some(g) = listed.as_mut() {
+                g.push(old.clone());
+            }
+            drop(listed);
             let _ = std::fs::remove_dir_all(&old);
             untrack(&old);
         } else {
