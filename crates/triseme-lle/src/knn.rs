@@ -169,17 +169,21 @@ impl KnnIndex {
         let mut out = vec![0u32; points.rows() * k];
         out.par_chunks_mut(k).enumerate().for_each(|(i, dst)| {
             let found = self.nearest(points.row(i), k + 1);
-            let mut j = 0;
-            for (idx, _) in found {
-                if idx != i && j < k {
-                    dst[j] = idx as u32;
-                    j += 1;
-                }
-            }
-            debug_assert_eq!(j, k);
+            others(dst, i, found.into_iter().map(|(idx, _)| idx));
         });
         out
     }
+}
+
+/// Fills `dst` (a row of a neighbour table) with the first `dst.len()` of `nearest` (nearest
+/// first) other than row `i` itself.
+fn others(dst: &mut [u32], i: usize, nearest: impl Iterator<Item = usize>) {
+    let mut j = 0;
+    for idx in nearest.filter(|&idx| idx != i).take(dst.len()) {
+        dst[j] = idx as u32;
+        j += 1;
+    }
+    debug_assert_eq!(j, dst.len());
 }
 
 /// Whether the all-points table of `n` points in `dim` columns is computed by brute force
@@ -236,15 +240,7 @@ fn brute_table(points: &Matrix, k: usize) -> Vec<u32> {
         let rows = dst.len() / k;
         let found = Block { panel: &panel, n, dim, points, first, rows, k1 }.nearest();
         for (r, (best, dst)) in found.iter().zip(dst.chunks_exact_mut(k)).enumerate() {
-            let i = (first + r) as u32;
-            let mut j = 0;
-            for &(_, idx) in best {
-                if idx != i && j < k {
-                    dst[j] = idx;
-                    j += 1;
-                }
-            }
-            debug_assert_eq!(j, k);
+            others(dst, first + r, best.iter().map(|&(_, idx)| idx as usize));
         }
     });
     out
