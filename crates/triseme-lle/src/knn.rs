@@ -307,14 +307,7 @@ impl Block<'_> {
                 }
             }
         }
-        // The panels from the queries' own onwards, then the earlier ones: in data stored in time
-        // order (frames) the nearest points are mostly near in index, so the cut-offs are tight
-        // early and few later points are inserted. The result does not depend on the order (the
-        // lists are ordered by (distance, index)).
-        let panels = panel.len() / dim.max(1);
-        let own = (first / POINT_TILE).min(panels.saturating_sub(1));
-        for p in (own..panels).chain(0..own) {
-            let xs = &panel[p * dim..(p + 1) * dim];
+        for (p, xs) in panel.chunks_exact(dim).enumerate() {
             for (t, qs) in q.chunks_exact(dim).enumerate() {
                 let mut acc = [[0.0f64; POINT_TILE]; QUERY_TILE];
                 for (x, qc) in xs.iter().zip(qs) {
